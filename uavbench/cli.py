@@ -1,0 +1,76 @@
+"""The ``uavbench`` command line: one subcommand per module in ``uavbench.commands``.
+
+Each command module defines ``HELP`` (one line), ``add_arguments(parser)`` and
+``run(args) -> int``. Bad input raises :class:`uavbench.errors.InputError` (or is
+converted to it inside :func:`uavbench.errors.input_phase`), which becomes one line on
+stderr and exit code 2, before anything is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+
+from . import __version__
+from .errors import InputError
+
+#: subcommand -> module under uavbench.commands
+COMMANDS = {
+    "world": "world",
+    "plan": "plan",
+    "bench": "bench",
+    "report": "report",
+    "bench-perf": "bench_perf",
+    "trajectory": "trajectory",
+    "track": "track",
+    "run": "run",
+}
+
+
+def _available() -> dict[str, object]:
+    mods = {}
+    for cmd, mod in COMMANDS.items():
+        name = f"uavbench.commands.{mod}"
+        try:
+            mods[cmd] = importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            if exc.name != name:  # a real missing dependency inside the module
+                raise
+    return mods
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, exit 2 (argparse's own convention)
+        self.exit(2, f"uavbench {self.prog.split()[-1]}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="uavbench", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"uavbench {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    for cmd, mod in _available().items():
+        p = sub.add_parser(cmd, help=mod.HELP, description=mod.HELP)
+        mod.add_arguments(p)
+        p.set_defaults(_run=mod.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    args = build_parser().parse_args(argv)
+    try:
+        code = int(args._run(args))
+    except InputError as exc:
+        print(f"uavbench {args.command}: error: {exc}", file=sys.stderr)
+        code = 2
+    except KeyboardInterrupt:
+        print(f"uavbench {args.command}: interrupted", file=sys.stderr)
+        code = 130
+    return code
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,130 @@
+"""Argument helpers shared by the subcommands."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+from ..errors import InputError, input_phase
+
+__all__ = [
+    "add_world_arguments",
+    "json_safe",
+    "nonneg_int",
+    "parse_params",
+    "positive_float",
+    "positive_int",
+    "world_from_args",
+    "write_json",
+]
+
+
+def positive_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (v > 0 and math.isfinite(v)):
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text}")
+    return v
+
+
+def positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if v <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text}")
+    return v
+
+
+def nonneg_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
+    return v
+
+
+def add_world_arguments(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("world (default: the built-in dense250)")
+    g.add_argument(
+        "--world",
+        metavar="FILE",
+        help="world JSON file, or a built-in name (dense250, dense2d)",
+    )
+    g.add_argument("--seed", type=nonneg_int, help="generate a world from this seed instead")
+    g.add_argument("--cylinders", type=nonneg_int, help="cylinder count for --seed")
+    g.add_argument("--dim", type=int, choices=(2, 3), default=3, help="dimension for --seed")
+
+
+def world_from_args(args: argparse.Namespace):
+    from ..benchmark.world import resolve_world
+
+    with input_phase():
+        if args.world is not None and args.seed is not None:
+            raise InputError("give --world or --seed, not both")
+        if args.cylinders is not None and args.seed is None:
+            raise InputError("--cylinders needs --seed")
+        return resolve_world(args.world, seed=args.seed, n_cylinders=args.cylinders, dim=args.dim)
+
+
+def world_label(args: argparse.Namespace, world) -> str:
+    if args.world is not None:
+        return os.path.basename(args.world)
+    if args.seed is not None:
+        return f"seed:{args.seed}"
+    return world.name
+
+
+def parse_params(items: list[str] | None) -> dict[str, str]:
+    out: dict[str, str] = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise InputError(f"--param {item!r}: expected name=value")
+        out[key.strip()] = value.strip()
+    return out
+
+
+def json_safe(obj: Any) -> Any:
+    """Replace non-finite floats by None and numpy scalars by Python ones (strict JSON)."""
+    if isinstance(obj, dict):
+        return {str(k): json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [json_safe(v) for v in obj]
+    if hasattr(obj, "item") and callable(obj.item) and not isinstance(obj, str | bytes):
+        try:
+            obj = obj.item()
+        except (TypeError, ValueError):
+            pass
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def check_writable(path: str | os.PathLike) -> Path:
+    """Validate an output file path before any work (its folder must exist or be creatable)."""
+    p = Path(path)
+    if p.exists() and p.is_dir():
+        raise InputError(f"--out {p}: is a directory")
+    parent = p.parent if str(p.parent) else Path(".")
+    if parent.exists() and not parent.is_dir():
+        raise InputError(f"--out {p}: {parent} is not a directory")
+    return p
+
+
+def write_json(path: str | os.PathLike, data: Any) -> None:
+    """Write strict JSON atomically (temporary file renamed into place)."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    tmp = p.with_name(f".{p.name}.tmp")
+    tmp.write_text(json.dumps(json_safe(data), indent=1, allow_nan=False) + "\n", encoding="utf-8")
+    os.replace(tmp, p)

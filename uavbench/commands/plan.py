@@ -1,0 +1,75 @@
+"""``uavbench plan``: plan once on a world and write the verified path as JSON."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..errors import input_phase
+from ._common import (
+    add_world_arguments,
+    check_writable,
+    nonneg_int,
+    parse_params,
+    positive_float,
+    world_from_args,
+    world_label,
+    write_json,
+)
+
+HELP = "plan once with a registered planner and write the exactly verified path as JSON"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    add_world_arguments(p)
+    p.add_argument("--planner", required=True, help="registry name, X+greedy, or module:Class")
+    p.add_argument("--time", type=positive_float, required=True, help="time limit, seconds")
+    p.add_argument("--planner-seed", type=nonneg_int, help="seed for OMPL's RNG and our planners")
+    p.add_argument(
+        "--param",
+        action="append",
+        metavar="NAME=VALUE",
+        help="planner parameter (repeatable)",
+    )
+    p.add_argument(
+        "--goal-tolerance", type=positive_float, default=0.5, help="goal radius, m (0.5)"
+    )
+    p.add_argument("--out", required=True, help="output JSON file")
+    p.add_argument("--plot", metavar="PNG", help="also draw the world, trees and paths")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..planners import registry
+    from ..planning import plan_once
+
+    world = world_from_args(args)
+    with input_phase():
+        out = check_writable(args.out)
+        plot = check_writable(args.plot) if args.plot else None
+        params = parse_params(args.param)
+        registry.resolve(args.planner)
+    label = world_label(args, world)
+    with input_phase():  # bad parameter names or values surface while applying them
+        res = plan_once(
+            world,
+            args.planner,
+            args.time,
+            planner_seed=args.planner_seed,
+            params=params,
+            goal_tolerance=args.goal_tolerance,
+            world_label=label,
+            keep_planner=plot is not None,
+        )
+    if plot is not None:
+        res, planner, problem = res
+        try:
+            from ..plotting import plot_plan
+
+            plot_plan(world, res, planner, plot)
+        finally:
+            problem.close()
+            del planner
+    write_json(out, res.to_dict())
+    state = "solved" if res.solved else "no exact solution"
+    length = f", {res.length_m:.2f} m" if res.length_m is not None else ""
+    print(f"{res.planner}: {state} in {res.planning_time_s:.3f} s{length} -> {out}")
+    return 0 if res.solved else 1
