@@ -46,7 +46,7 @@ __all__ = [
 #: smallest seed whose straight start-goal segment is blocked and whose best path
 #: (InformedRRTstar, 20 s, 5 planner seeds) is at least 3 % longer than the straight line,
 #: so that the default world needs a real detour. See the README's "Default world".
-DEFAULT_3D_SEED = 7
+DEFAULT_3D_SEED = 6
 #: World seed of ``dense2d`` (same rule, 2-D generator).
 DEFAULT_2D_SEED = 0
 

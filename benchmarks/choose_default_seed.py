@@ -21,13 +21,13 @@ import sys
 from concurrent.futures import ProcessPoolExecutor
 
 
-def _one(args: tuple[int, int, float]) -> tuple[int, int, float | None]:
-    seed, run, time_s = args
+def _one(args: tuple[int, int, float, int, int]) -> tuple[int, int, float | None]:
+    seed, run, time_s, n, dim = args
     code = f"""
 import json
 from uavbench.benchmark.world import generate_world
 from uavbench.planning import plan_once
-w = generate_world({seed}, 250, 3)
+w = generate_world({seed}, {n}, {dim})
 r = plan_once(w, "InformedRRTstar", {time_s}, planner_seed={run + 1})
 print(json.dumps(r.length_m if r.solved else None))
 """
@@ -42,22 +42,25 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--min-detour", type=float, default=0.03)
+    ap.add_argument("--dim", type=int, choices=(2, 3), default=3)
+    ap.add_argument("--cylinders", type=int, default=None, help="default: 250 (3-D), 60 (2-D)")
     a = ap.parse_args()
 
     from uavbench.benchmark.collision import ExactChecker
     from uavbench.benchmark.world import generate_world
 
+    n = a.cylinders if a.cylinders is not None else (250 if a.dim == 3 else 60)
     blocked = {}
     for s in range(a.seeds):
-        w = generate_world(s, 250, 3)
+        w = generate_world(s, n, a.dim)
         blocked[s] = not ExactChecker(w).segment_valid(w.start, w.goal)
-    jobs = [(s, r, a.time) for s in range(a.seeds) for r in range(a.runs)]
+    jobs = [(s, r, a.time, n, a.dim) for s in range(a.seeds) for r in range(a.runs)]
     best: dict[int, float] = {}
     with ProcessPoolExecutor(a.workers) as ex:
         for s, _r, length in ex.map(_one, jobs):
             if length is not None:
                 best[s] = min(best.get(s, float("inf")), length)
-    straight = generate_world(0, 250, 3).straight_line_m
+    straight = generate_world(0, n, a.dim).straight_line_m
     chosen = None
     rows = []
     for s in range(a.seeds):
