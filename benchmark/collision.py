@@ -138,8 +138,8 @@ class ExactChecker(_Counted):
         lo, hi = world.low, world.high
         self._lo = tuple(lo)
         self._hi = tuple(hi)
-        self._nx = nx = max(1, math.ceil((hi[0] - lo[0]) / h))
-        self._ny = ny = max(1, math.ceil((hi[1] - lo[1]) / h))
+        self._nx = max(1, math.ceil((hi[0] - lo[0]) / h))
+        self._ny = max(1, math.ceil((hi[1] - lo[1]) / h))
         self._inv_h = 1.0 / h
         # per cylinder: (cx, cy, r, (r+R)^2, z_min, z_max, index)
         self._cyl = [
@@ -527,7 +527,10 @@ def _segment_distances_np(a: np.ndarray, b: np.ndarray, arr: dict, dim: int) -> 
         left = fc < fe
         hi = np.where(left, e, hi)
         lo = np.where(left, lo, c)
-        c, e = np.where(left, hi - _GOLDEN * (hi - lo), e), np.where(left, c, lo + _GOLDEN * (hi - lo))
+        c, e = (
+            np.where(left, hi - _GOLDEN * (hi - lo), e),
+            np.where(left, c, lo + _GOLDEN * (hi - lo)),
+        )
         fc, fe = dist(c), dist(e)
     return np.minimum(best, np.minimum(fc, fe))
 
@@ -567,7 +570,8 @@ class FCLChecker(_Counted):
 
     def _in_bounds(self, p: Sequence[float]) -> bool:
         return all(
-            lo <= p[i] <= hi for i, (lo, hi) in enumerate(zip(self.world.low, self.world.high))
+            lo <= p[i] <= hi
+            for i, (lo, hi) in enumerate(zip(self.world.low, self.world.high, strict=True))
         )
 
     def _sphere_obj(self, p: Sequence[float]):
@@ -582,9 +586,7 @@ class FCLChecker(_Counted):
             return self._sphere_obj(a)
         rot = _rotation_z_to(axis / length)
         radius = self.inflation if self.inflation > 0 else 1e-12
-        return fcl.CollisionObject(
-            fcl.Capsule(radius, length), fcl.Transform(rot, 0.5 * (a3 + b3))
-        )
+        return fcl.CollisionObject(fcl.Capsule(radius, length), fcl.Transform(rot, 0.5 * (a3 + b3)))
 
     def _collides(self, obj) -> bool:
         if not self._objects:

@@ -44,7 +44,7 @@ __all__ = [
 
 #: World seed of ``dense250``. Chosen by ``benchmarks/choose_default_seed.py``: the
 #: smallest seed whose straight start-goal segment is blocked and whose best path
-#: (InformedRRTstar, 20 s, 5 planner seeds) is at least 3 % longer than the straight line,
+#: (InformedRRTstar, 5 s, best of 3 planner seeds) is at least 3 % longer than the straight line,
 #: so that the default world needs a real detour. See the README's "Default world".
 DEFAULT_3D_SEED = 6
 #: World seed of ``dense2d`` (same rule, 2-D generator).
@@ -308,9 +308,7 @@ def validate_world(world: CylinderWorld) -> None:
         if not c.radius > 0:
             raise WorldError(f"cylinders[{k}].radius: must be > 0, got {c.radius}")
         if d == 3 and not c.z_min < c.z_max:
-            raise WorldError(
-                f"cylinders[{k}]: z_min = {c.z_min} must be below z_max = {c.z_max}"
-            )
+            raise WorldError(f"cylinders[{k}]: z_min = {c.z_min} must be below z_max = {c.z_max}")
     for key in ("start", "goal"):
         why = _point_violation(world, getattr(world, key))
         if why is not None:

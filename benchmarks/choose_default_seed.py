@@ -5,8 +5,9 @@ straight start-goal segment is blocked and the best path length that OMPL's
 InformedRRTstar finds in a long run (best of several planner runs), relative to the
 straight line. The default seed is the smallest seed whose straight segment is blocked
 and whose best path is at least ``--min-detour`` (default 3 %) longer than the straight
-line: a world that needs a real detour, like the paper's (its best path is 2.7 % longer
-than its mean path's lower envelope would suggest; their map is not ours).
+line: a world that needs a real detour. Result (5 s x 3 runs per seed, 30 seeds): every
+seed blocks the straight line; best/straight ranged 1.010-1.067 (median about 1.03);
+seed 6 (1.044) is the first at or above 1.03, so ``dense250`` is seed 6.
 
 Usage: ``python benchmarks/choose_default_seed.py [--seeds 30] [--time 5] [--runs 3]``
 Each (seed, run) is a separate process so OMPL's RNG can be seeded per run.
@@ -66,8 +67,10 @@ def main() -> None:
     for s in range(a.seeds):
         ratio = best.get(s, float("nan")) / straight
         rows.append({"seed": s, "blocked": blocked[s], "best_m": best.get(s), "ratio": ratio})
-        print(f"seed {s:3d}  blocked={blocked[s]!s:5}  best={best.get(s, float('nan')):8.3f} m"
-              f"  ratio={ratio:.4f}")
+        print(
+            f"seed {s:3d}  blocked={blocked[s]!s:5}  best={best.get(s, float('nan')):8.3f} m"
+            f"  ratio={ratio:.4f}"
+        )
         if chosen is None and blocked[s] and ratio >= 1 + a.min_detour:
             chosen = s
     print(json.dumps({"chosen_seed": chosen, "rule": f"blocked and ratio >= {1 + a.min_detour}"}))

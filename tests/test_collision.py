@@ -118,7 +118,9 @@ def test_grazing_boundary_is_exact():
 
 
 def test_clearance_values():
-    w = CylinderWorld((0, 0, 0), (20, 20, 10), (Cylinder(10, 10, 1.0, 0, 5),), (1, 1, 1), (19, 19, 9))
+    w = CylinderWorld(
+        (0, 0, 0), (20, 20, 10), (Cylinder(10, 10, 1.0, 0, 5),), (1, 1, 1), (19, 19, 9)
+    )
     ex = ExactChecker(w)
     assert ex.clearance((13, 10, 2)) == pytest.approx(2.0 - 0.75)
     assert ex.clearance((10, 10, 8)) == pytest.approx(3.0 - 0.75)
