@@ -1,0 +1,143 @@
+"""What this room knows about obstacles: plain cylinder data and a clearance callable.
+
+The trajectory room does not import the world or the collision checkers (STYLE: rooms meet
+through small interfaces). The root (``uavbench/commands/trajectory.py``) hands it an
+:class:`Environment`: the cylinders as an ``(n, 5)`` array ``[x, y, radius, z_min, z_max]``
+(for corridor constraints and plots), the UAV radius and the planner's inflation, and
+optionally a ``clearance(p)`` callable with the collision checker's meaning — distance from
+``p`` to the nearest obstacle surface *minus the inflation* — which validation then uses
+as the source of truth (the CLI passes the foundation's exact checker). Without it,
+:meth:`CylinderSet.distance` (exact, vectorised, same formula) is used.
+
+*Clearance in this room* is the distance from the UAV's centre to the nearest cylinder
+surface, metres; a trajectory is collision-free when it is at least ``uav_radius_m``
+everywhere (SPEC §5: the safety margin is the budget the paper spends on deviation).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["CylinderSet", "Environment"]
+
+
+class CylinderSet:
+    """Solid vertical cylinders as plain data.
+
+    Parameters
+    ----------
+    cylinders : array_like, shape (n, 5) or (n, 3)
+        Rows ``[x, y, radius, z_min, z_max]`` in metres; 3 columns mean infinite height
+        (2-D worlds).
+    """
+
+    def __init__(self, cylinders: Sequence[Sequence[float]] | np.ndarray) -> None:
+        c = np.asarray(cylinders, dtype=float)
+        if c.size == 0:
+            c = np.zeros((0, 5))
+        if c.ndim != 2 or c.shape[1] not in (3, 5):
+            raise ValueError(
+                f"cylinders: expected rows [x, y, radius, z_min, z_max], got {c.shape}"
+            )
+        if c.shape[1] == 3:
+            c = np.column_stack([c, np.full(len(c), -np.inf), np.full(len(c), np.inf)])
+        if np.any(c[:, 2] <= 0) or np.any(c[:, 3] > c[:, 4]) or np.any(np.isnan(c)):
+            raise ValueError("cylinders: radius must be > 0 and z_min <= z_max")
+        self.data = c
+
+    def __len__(self) -> int:
+        return len(self.data)
+
+    @property
+    def x(self) -> np.ndarray:
+        return self.data[:, 0]
+
+    @property
+    def y(self) -> np.ndarray:
+        return self.data[:, 1]
+
+    @property
+    def radius(self) -> np.ndarray:
+        return self.data[:, 2]
+
+    def distances(self, points: np.ndarray) -> np.ndarray:
+        """Distance from each point to each cylinder surface (0 inside), shape ``(k, n)``.
+
+        ``hypot(max(0, rho - r), dz)`` with ``rho`` the horizontal distance to the axis and
+        ``dz`` the distance outside ``[z_min, z_max]`` (exact for solid vertical cylinders).
+        """
+        p = np.atleast_2d(np.asarray(points, dtype=float))
+        c = self.data
+        rho = np.hypot(p[:, None, 0] - c[None, :, 0], p[:, None, 1] - c[None, :, 1])
+        dr = np.maximum(rho - c[None, :, 2], 0.0)
+        dz = np.maximum(
+            np.maximum(c[None, :, 3] - p[:, None, 2], p[:, None, 2] - c[None, :, 4]), 0.0
+        )
+        return np.hypot(dr, dz)
+
+    def distance(self, points: np.ndarray, chunk: int = 4096) -> np.ndarray:
+        """Distance from each point to the nearest cylinder surface, m, shape ``(k,)``."""
+        p = np.atleast_2d(np.asarray(points, dtype=float))
+        if len(self.data) == 0:
+            return np.full(len(p), np.inf)
+        out = np.empty(len(p))
+        for i in range(0, len(p), chunk):
+            out[i : i + chunk] = self.distances(p[i : i + chunk]).min(axis=1)
+        return out
+
+    def nearest_points(self, points: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        """Closest point of cylinder ``idx[k]`` to ``points[k]``, shape ``(k, 3)``.
+
+        For a point inside a cylinder the point itself is returned.
+        """
+        p = np.atleast_2d(np.asarray(points, dtype=float))
+        c = self.data[idx]
+        v = p[:, :2] - c[:, :2]
+        rho = np.linalg.norm(v, axis=1)
+        scale = np.where(rho > c[:, 2], c[:, 2] / np.maximum(rho, 1e-300), 1.0)
+        q = np.empty_like(p)
+        q[:, :2] = c[:, :2] + v * scale[:, None]
+        q[:, 2] = np.clip(p[:, 2], c[:, 3], c[:, 4])
+        return q
+
+
+@dataclass(frozen=True)
+class Environment:
+    """Obstacles and sizes handed to the trajectory room by the root.
+
+    Attributes
+    ----------
+    cylinders : CylinderSet
+    uav_radius_m : float
+        Radius of the UAV's enclosing sphere: the required clearance, m.
+    inflation_m : float
+        ``uav_radius + safety_margin`` used by the planner, m (the clearance callable
+        subtracts it).
+    clearance : callable or None
+        ``clearance(p) -> float``: distance from ``p`` to the nearest obstacle surface minus
+        ``inflation_m`` (the collision checker's convention). If None, the cylinders'
+        exact distance is used.
+    """
+
+    cylinders: CylinderSet
+    uav_radius_m: float
+    inflation_m: float
+    clearance: Callable[[Sequence[float]], float] | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("uav_radius_m", "inflation_m"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise ValueError(f"{name}: must be a finite number >= 0, got {v!r}")
+
+    def distance(self, points: np.ndarray) -> np.ndarray:
+        """Distance from each point to the nearest obstacle surface, m, shape ``(k,)``."""
+        p = np.atleast_2d(np.asarray(points, dtype=float))
+        if self.clearance is None:
+            return self.cylinders.distance(p)
+        f = self.clearance
+        return np.array([f(q) for q in p], dtype=float) + self.inflation_m

@@ -1,0 +1,362 @@
+"""The hybrid jerk/snap QP of paper §3.2.2, built in per-segment normalised time.
+
+Decision variables, per axis: the normalised coefficients ``a_ij`` of every segment (see
+:mod:`uavbench.trajectory.polynomial`), ``m (n+1)`` of them. The cost is the paper's
+``lambda_1 p^T Q_snap p + lambda_2 p^T Q_jerk p`` (eqs. 11-16). In normalised time the
+paper's matrices become ``Q_r(T_i) = T_i^(1-2r) D^T Q_r(1) D`` with ``D = diag(T_i^-j)``
+mapping ``a`` to ``c``, i.e. ``c^T Q_r(T_i) c = T_i^(1-2r) a^T Q_r(1) a``: every block is
+a fixed, well-scaled matrix times one scalar. The whole Hessian is then divided by its
+largest entry (the minimiser does not change).
+
+Equality constraints (each row scaled to entries of order one):
+
+- positions: segment ``i`` starts at control point ``i`` and ends at control point ``i+1``;
+- rest-to-rest boundary conditions: derivatives ``1..boundary_order`` are zero at both
+  ends (default 3: v = a = j = 0, the issue's choice);
+- continuity of derivatives ``1..continuity_order`` at every joint (default 4).
+
+*Decision (where the paper is silent):* continuity up to order 4, not 6, for order 7.
+With C^6 joints a degree-7 spline has exactly as many equality constraints as unknowns
+(``2m + 6(m-1) + 6 = 8m``), so the cost would no longer choose anything and the hybrid
+weights would have no effect. C^4 leaves ``2m - 2`` degrees of freedom per axis for the
+cost; the pure minimum-snap optimum is C^6 anyway (its Euler-Lagrange solution), which
+the tests check against the square C^6 system. ``continuity_order`` is a parameter.
+
+*Decision:* positions are shifted by the mean of the control points before solving (and
+back afterwards) so that absolute tolerances act on coordinates of the size of the path,
+not of its distance from the origin.
+
+Backends (strategies, chosen by name in :data:`BACKENDS`, imported lazily) live in
+:mod:`uavbench.trajectory.qp_backends`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import StrEnum
+
+import numpy as np
+import scipy.sparse as sp
+
+from .polynomial import cost_matrix, falling_factorial
+
+__all__ = [
+    "BACKENDS",
+    "HybridQP",
+    "LinearInequalities",
+    "QPError",
+    "QPParams",
+    "QPResult",
+    "QPStatus",
+    "build_qp",
+    "get_backend",
+]
+
+
+@dataclass(frozen=True)
+class QPParams:
+    """Hybrid QP parameters.
+
+    Parameters
+    ----------
+    order : int
+        Polynomial order ``n`` of every segment (paper: "nth-order"; SPEC §5 default 7).
+    lambda_snap, lambda_jerk : float
+        Weights ``lambda_1``, ``lambda_2`` of ``int snap^2`` and ``int jerk^2`` (paper
+        eq. 9). The paper gives no values; ours are 1 and 1 (both terms matter at the
+        paper's ~3 s segments: measured on dense250 paths, see the benchmark). Units are
+        implied: the cost is a sum of m^2/s^7 and m^2/s^5 terms.
+    continuity_order : int
+        Derivatives ``1..continuity_order`` are continuous at joints (default 4; module
+        docstring). Must be below ``order``.
+    boundary_order : int
+        Derivatives ``1..boundary_order`` vanish at the start and the goal (default 3:
+        v = a = j = 0).
+    """
+
+    order: int = 7
+    lambda_snap: float = 1.0
+    lambda_jerk: float = 1.0
+    continuity_order: int = 4
+    boundary_order: int = 3
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.order, int) and 3 <= self.order <= 15):
+            raise ValueError(f"order: must be an integer in [3, 15], got {self.order!r}")
+        for name in ("lambda_snap", "lambda_jerk"):
+            v = getattr(self, name)
+            if not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
+                raise ValueError(f"{name}: must be a finite number >= 0, got {v!r}")
+        if self.lambda_snap == 0 and self.lambda_jerk == 0:
+            raise ValueError("lambda_snap, lambda_jerk: at least one weight must be positive")
+        if self.lambda_snap > 0 and self.order < 4:
+            raise ValueError("order: a snap cost needs order >= 4")
+        if not (0 <= self.continuity_order < self.order):
+            raise ValueError(
+                f"continuity_order: must be in [0, order-1] = [0, {self.order - 1}], "
+                f"got {self.continuity_order!r}"
+            )
+        if not (0 <= self.boundary_order < self.order):
+            raise ValueError(
+                f"boundary_order: must be in [0, {self.order - 1}], got {self.boundary_order!r}"
+            )
+        if 2 + 2 * self.boundary_order > self.order + 1:
+            raise ValueError(
+                f"boundary_order {self.boundary_order}: a single segment of order {self.order} "
+                "cannot meet positions and that many zero derivatives at both ends"
+            )
+
+
+class QPStatus(StrEnum):
+    """Outcome of a QP solve (STYLE: solved / infeasible / inaccurate)."""
+
+    SOLVED = "solved"
+    INFEASIBLE = "infeasible"
+    INACCURATE = "inaccurate"
+    FAILED = "failed"  # singular KKT system, iteration limit, non-convexity, ...
+
+
+class QPError(RuntimeError):
+    """A QP solve did not return ``SOLVED``; carries the :class:`QPResult`."""
+
+    def __init__(self, message: str, result: QPResult | None = None) -> None:
+        super().__init__(message)
+        self.result = result
+
+
+@dataclass(frozen=True)
+class LinearInequalities:
+    """Rows ``lower <= G x <= upper`` on the *stacked* variable ``x = [a_x; a_y; a_z]``.
+
+    Attributes
+    ----------
+    G : scipy.sparse matrix, shape (k, d * N)
+    lower, upper : ndarray, shape (k,)
+        ``-inf``/``inf`` for one-sided rows. Units per row: metres for corridor
+        half-planes (in the shifted coordinates of :class:`HybridQP`), m/s, m/s^2.
+    kinds : tuple of str
+        A label per row (``corridor``, ``speed``, ``accel``) for reports.
+    """
+
+    G: sp.csr_matrix
+    lower: np.ndarray
+    upper: np.ndarray
+    kinds: tuple[str, ...] = ()
+
+    @property
+    def n_rows(self) -> int:
+        return self.G.shape[0]
+
+    def violation(self, x: np.ndarray) -> float:
+        """Largest violation of any row by ``x`` (0 if all hold)."""
+        if self.n_rows == 0:
+            return 0.0
+        g = self.G @ x
+        return float(max(np.max(self.lower - g, initial=0.0), np.max(g - self.upper, initial=0.0)))
+
+
+@dataclass
+class HybridQP:
+    """The equality-constrained QP, shared by all axes: ``min x^T H x  s.t.  A x = B[:, axis]``.
+
+    Attributes
+    ----------
+    params : QPParams
+    times : ndarray, shape (m,)
+        Segment durations, s.
+    H : scipy.sparse.csc_matrix, shape (N, N)
+        Hessian per axis, ``N = m (n+1)``, scaled by ``cost_scale``.
+    A : scipy.sparse.csr_matrix, shape (M, N)
+    B : ndarray, shape (M, d)
+        Right-hand sides per axis (shifted positions; zeros for derivatives).
+    offset : ndarray, shape (d,)
+        Shift subtracted from the positions.
+    cost_scale : float
+        ``H = cost_scale * (true Hessian of the hybrid cost in normalised coefficients)``.
+    """
+
+    params: QPParams
+    times: np.ndarray
+    H: sp.csc_matrix
+    A: sp.csr_matrix
+    B: np.ndarray
+    offset: np.ndarray
+    cost_scale: float
+    row_kinds: list[str] = field(default_factory=list)
+
+    @property
+    def n_segments(self) -> int:
+        return self.times.size
+
+    @property
+    def n_coeffs(self) -> int:
+        return self.params.order + 1
+
+    @property
+    def n_vars(self) -> int:
+        return self.H.shape[0]
+
+    @property
+    def dim(self) -> int:
+        return self.B.shape[1]
+
+    def var_index(self, segment: int, power: int, axis: int = 0) -> int:
+        """Index of ``a_{segment, power}`` of ``axis`` in the stacked variable."""
+        return axis * self.n_vars + segment * self.n_coeffs + power
+
+    def coefficients(self, X: np.ndarray) -> np.ndarray:
+        """Normalised coefficients (shift undone) from solutions ``X`` of shape ``(N, d)``.
+
+        Returns shape ``(m, n+1, d)``.
+        """
+        a = np.asarray(X, dtype=float).reshape(self.n_segments, self.n_coeffs, self.dim).copy()
+        a[:, 0, :] += self.offset
+        return a
+
+    def true_cost(self, a: np.ndarray) -> float:
+        """Hybrid cost ``sum_axes lambda_1 int snap^2 + lambda_2 int jerk^2`` (shift-free)."""
+        a = np.array(a, dtype=float)
+        a[:, 0, :] -= self.offset  # the cost does not see constants, but keep it exact
+        X = a.reshape(self.n_segments * self.n_coeffs, self.dim)
+        return float(np.sum(X * (self.H @ X))) / self.cost_scale
+
+
+def _segment_hessian(params: QPParams, T: float) -> np.ndarray:
+    """Hybrid cost matrix of one segment in normalised coefficients, shape ``(n+1, n+1)``."""
+    n = params.order
+    H = np.zeros((n + 1, n + 1))
+    if params.lambda_snap > 0:
+        H += params.lambda_snap * T ** (1 - 2 * 4) * cost_matrix(n, 4)
+    if params.lambda_jerk > 0:
+        H += params.lambda_jerk * T ** (1 - 2 * 3) * cost_matrix(n, 3)
+    return H
+
+
+def build_qp(points: np.ndarray, times: np.ndarray, params: QPParams) -> HybridQP:
+    """Build the hybrid QP through ``points`` with segment ``times``.
+
+    Parameters
+    ----------
+    points : ndarray, shape (m+1, d)
+        Control points (positions in m, or yaw in rad as ``d = 1``).
+    times : ndarray, shape (m,)
+        Segment durations, s (positive).
+    params : QPParams
+
+    Returns
+    -------
+    HybridQP
+    """
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim == 1:
+        pts = pts[:, None]
+    T = np.asarray(times, dtype=float).ravel()
+    m = T.size
+    if pts.shape[0] != m + 1 or m == 0:
+        raise ValueError(f"points: need {m + 1} control points for {m} segment times")
+    if not (np.all(np.isfinite(T)) and np.all(T > 0)):
+        raise ValueError("segment times: must be positive and finite")
+    n1 = params.order + 1
+    N = m * n1
+    blocks = [_segment_hessian(params, float(t)) for t in T]
+    scale = 1.0 / max(float(np.max(np.abs(b))) for b in blocks)
+    H = sp.block_diag([b * scale for b in blocks], format="csc")
+
+    offset = pts.mean(axis=0)
+    shifted = pts - offset
+    rows: list[int] = []
+    cols: list[int] = []
+    vals: list[float] = []
+    rhs: list[np.ndarray] = []
+    kinds: list[str] = []
+    zero = np.zeros(pts.shape[1])
+
+    def add_row(entries: list[tuple[int, float]], b: np.ndarray, kind: str) -> None:
+        r = len(rhs)
+        for c, v in entries:
+            rows.append(r)
+            cols.append(c)
+            vals.append(v)
+        rhs.append(b)
+        kinds.append(kind)
+
+    ones = [(j, 1.0) for j in range(n1)]
+    for i in range(m):
+        add_row([(i * n1, 1.0)], shifted[i], "position")
+        add_row([(i * n1 + j, v) for j, v in ones], shifted[i + 1], "position")
+    # rest-to-rest: d^k/ds^k at s = 0 is k! a_k; at s = 1 it is sum_j j!/(j-k)! a_j
+    for k in range(1, params.boundary_order + 1):
+        add_row([(k, 1.0)], zero, "boundary")
+        last = (m - 1) * n1
+        entries = [(last + j, falling_factorial(j, k) / math.factorial(k)) for j in range(k, n1)]
+        add_row(entries, zero, "boundary")
+    # continuity of d^k/dt^k at each joint, row scaled by Tbar^k / k!
+    for i in range(m - 1):
+        Tb = 0.5 * (T[i] + T[i + 1])
+        for k in range(1, params.continuity_order + 1):
+            f = Tb**k / math.factorial(k)
+            entries = [(i * n1 + j, falling_factorial(j, k) * f / T[i] ** k) for j in range(k, n1)]
+            entries.append(((i + 1) * n1 + k, -math.factorial(k) * f / T[i + 1] ** k))
+            add_row(entries, zero, f"continuity{k}")
+    A = sp.csr_matrix((vals, (rows, cols)), shape=(len(rhs), N))
+    B = np.array(rhs, dtype=float).reshape(len(rhs), pts.shape[1])
+    if A.shape[0] > N:
+        raise ValueError(
+            f"QP over-constrained: {A.shape[0]} equality rows for {N} unknowns per axis "
+            "(lower continuity_order or boundary_order, or raise order)"
+        )
+    return HybridQP(params, T, H, A, B, offset, scale, kinds)
+
+
+@dataclass
+class QPResult:
+    """What a backend returns.
+
+    Attributes
+    ----------
+    X : ndarray, shape (N, d) or None
+        Solution per axis (shifted normalised coefficients); None if none was found.
+    status : QPStatus
+    backend : str
+    solve_time_s : float
+        Wall time of the numerical solve (factorisation/iterations), s.
+    equality_residual : float
+        ``max |A x - b|`` over axes (shifted units: m or rad).
+    inequality_violation : float
+        Largest violated inequality (0 without inequalities).
+    iterations : int
+        OSQP iterations (0 for the direct solve).
+    message : str
+    """
+
+    X: np.ndarray | None
+    status: QPStatus
+    backend: str
+    solve_time_s: float
+    equality_residual: float = math.nan
+    inequality_violation: float = 0.0
+    iterations: int = 0
+    message: str = ""
+
+
+#: Backend name -> "module:Class" under uavbench.trajectory (imported on first use).
+BACKENDS: dict[str, str] = {
+    "kkt": "qp_backends:KKTBackend",
+    "osqp": "qp_backends:OSQPBackend",
+}
+
+
+def get_backend(name: str):
+    """Instantiate a QP backend strategy by name (lazy import)."""
+    import importlib
+
+    try:
+        target = BACKENDS[name]
+    except KeyError:
+        raise ValueError(
+            f"solver: unknown QP backend {name!r} (known: {', '.join(BACKENDS)})"
+        ) from None
+    mod, _, cls = target.partition(":")
+    module = importlib.import_module(f"{__package__}.{mod}")
+    return getattr(module, cls)()
