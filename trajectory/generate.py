@@ -37,7 +37,13 @@ from .obstacles import Environment
 from .polynomial import PiecewisePolynomial, Trajectory
 from .qp import QPError, QPParams, QPResult, QPStatus, build_qp, get_backend
 from .timing import TimingError, TimingParams, TimingResult, get_timing
-from .validation import TrajectoryStatus, ValidationReport, VehicleLimits, validate
+from .validation import (
+    TrajectoryStatus,
+    ValidationReport,
+    VehicleLimits,
+    max_deviation,
+    validate,
+)
 
 __all__ = [
     "CONSTRAINT_MODES",
@@ -332,5 +338,8 @@ def generate_trajectory(
             f"still in collision after {result.rounds} re-solve rounds "
             f"({'; '.join(result.report.violations)})"
         )
+    if result.trajectory is not None:
+        result.extra["max_deviation_m"] = max_deviation(result.trajectory, path.distance)
+    result.extra["path_length_m"] = path.length_m
     result.total_time_s = time.perf_counter() - t_start
     return result

@@ -51,6 +51,7 @@ __all__ = [
     "VehicleLimits",
     "derivative_maxima",
     "lipschitz_minimum",
+    "max_deviation",
     "min_clearance",
     "thrust_tilt_extrema",
     "validate",
@@ -348,6 +349,22 @@ def min_clearance(
     """
     pp = traj.position if isinstance(traj, Trajectory) else traj
     return lipschitz_minimum(pp, env.distance, tol=tol, threshold=env.uav_radius_m)
+
+
+def max_deviation(
+    traj: Trajectory | PiecewisePolynomial,
+    path_distance: Callable[[np.ndarray], np.ndarray],
+    *,
+    tol: float = CLEARANCE_TOL_M,
+) -> float:
+    """Certified maximum (within ``tol``) distance from the trajectory to the planned path, m.
+
+    ``path_distance`` is 1-Lipschitz (distance to a polyline), so the same branch and bound
+    applies to its negative.
+    """
+    pp = traj.position if isinstance(traj, Trajectory) else traj
+    res = lipschitz_minimum(pp, lambda p: -path_distance(p), tol=tol)
+    return -res.value
 
 
 # --------------------------------------------------------------------------- the report
