@@ -73,7 +73,7 @@ def plot_world(
     cylinders: np.ndarray | None = None,
     path: np.ndarray | None = None,
     ax: Any = None,
-    margin_m: float = 6.0,
+    margin_m: float = 4.0,
 ):
     """Fig. 11: cylinders near the route, planned path, control points and trajectory (3-D).
 
@@ -81,8 +81,8 @@ def plot_world(
     ----------
     traj : Trajectory
     cylinders : ndarray, shape (n, 5), optional
-        ``[x, y, radius, z_min, z_max]``; only those within ``margin_m`` of the trajectory's
-        x-y bounding box are drawn.
+        ``[x, y, radius, z_min, z_max]``; only those whose surface comes within ``margin_m``
+        of the trajectory (horizontally) are drawn, so the route stays visible.
     path : ndarray, shape (N, 3), optional
         Planned waypoints.
     ax : a 3-D matplotlib Axes, optional
@@ -97,7 +97,11 @@ def plot_world(
     lo, hi = xyz.min(axis=0) - margin_m, xyz.max(axis=0) + margin_m
     if cylinders is not None and len(cylinders):
         c = np.asarray(cylinders, dtype=float)
-        sel = (c[:, 0] > lo[0]) & (c[:, 0] < hi[0]) & (c[:, 1] > lo[1]) & (c[:, 1] < hi[1])
+        if c.shape[1] == 3:
+            c = np.column_stack([c, np.full(len(c), -np.inf), np.full(len(c), np.inf)])
+        sub = xyz[:: max(1, len(xyz) // 400), :2]
+        rho = np.hypot(sub[:, None, 0] - c[None, :, 0], sub[:, None, 1] - c[None, :, 1])
+        sel = (rho - c[None, :, 2]).min(axis=0) < margin_m
         th = np.linspace(0, 2 * np.pi, 24)
         z_lo = max(float(lo[2]), 0.0)
         for x, y, r, z0, z1 in c[sel]:
