@@ -1,0 +1,216 @@
+"""traj.json / traj.csv formats, load_trajectory, the reference contract, the CLI."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from uavbench.cli import main
+from uavbench.trajectory.files import csv_header, load_trajectory, trajectory_coefficients
+from uavbench.trajectory.generate import solve_trajectory
+from uavbench.trajectory.timing import allocate_times
+
+REQUIRED = (
+    "order",
+    "segment_times_s",
+    "coefficients",
+    "control_points",
+    "status",
+    "min_clearance_m",
+    "max_speed_mps",
+    "max_acceleration_mps2",
+    "max_jerk_mps3",
+    "max_snap_mps4",
+    "max_thrust_n",
+    "max_tilt_rad",
+    "solver",
+    "solve_time_s",
+)
+
+
+@pytest.fixture
+def traj(corner):
+    _, _, _, cps, _ = corner
+    t, _, _ = solve_trajectory(cps, allocate_times(cps).segment_times_s)
+    return t
+
+
+def test_coefficients_are_ascending_local_time_and_round_trip(traj):
+    coeffs = trajectory_coefficients(traj)
+    T = traj.segment_times
+    cp = traj.control_points
+    for i, Ti in enumerate(T):
+        for d, ax in enumerate(("x", "y", "z", "yaw")):
+            c = np.array(coeffs[ax][i])
+            assert c[0] == pytest.approx(cp[i, d], abs=1e-9)  # value at tau = 0
+            end = np.polynomial.polynomial.polyval(Ti, c)  # ascending powers of tau
+            assert end == pytest.approx(cp[i + 1, d], abs=1e-7)
+    data = json.loads(
+        json.dumps(
+            {
+                "order": 7,
+                "segment_times_s": T.tolist(),
+                "coefficients": coeffs,
+                "control_points": cp.tolist(),
+            }
+        )
+    )
+    back = load_trajectory(data)
+    ts = np.linspace(-1, traj.duration + 1, 777)
+    for a, b in zip(back.sample(ts, 4), traj.sample(ts, 4), strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-9)
+
+
+def test_reference_contract(traj):
+    pos, yaw = traj.evaluate(0.5 * traj.duration)
+    assert pos.shape == (5, 3) and yaw.shape == (5,)
+    p_end, _ = traj.evaluate(traj.duration + 10.0)  # clamped
+    np.testing.assert_allclose(p_end[0], traj.control_points[-1, :3], atol=1e-9)
+    np.testing.assert_allclose(p_end[1:4], 0.0, atol=1e-9)
+    p2, y2 = traj.evaluate(1.0, order=2)
+    assert p2.shape == (3, 3) and y2.shape == (3,)
+
+
+def test_load_refuses_a_file_without_trajectory():
+    with pytest.raises(ValueError, match="no trajectory"):
+        load_trajectory(
+            {"order": 7, "segment_times_s": [], "coefficients": {}, "status": "solver-failure"}
+        )
+    with pytest.raises(ValueError, match="shape"):
+        load_trajectory(
+            {
+                "order": 7,
+                "segment_times_s": [1.0],
+                "coefficients": {a: [[0.0] * 5] for a in ("x", "y", "z", "yaw")},
+            }
+        )
+
+
+@pytest.fixture(scope="module")
+def planned(tmp_path_factory):
+    from uavbench.benchmark.world import default_world, save_world
+    from uavbench.planning import plan_once
+
+    d = tmp_path_factory.mktemp("plan")
+    world = default_world("dense250")
+    save_world(world, d / "world.json")
+    res = plan_once(world, "RRTConnect", 1.0, planner_seed=5)
+    assert res.solved
+    (d / "path.json").write_text(json.dumps(res.to_dict()))
+    return d
+
+
+def test_cli_writes_json_csv_and_plot(planned, tmp_path):
+    out, samples, plot = tmp_path / "t.json", tmp_path / "t.csv", tmp_path / "t.png"
+    code = main(
+        [
+            "trajectory",
+            "--path",
+            str(planned / "path.json"),
+            "--world",
+            str(planned / "world.json"),
+            "--out",
+            str(out),
+            "--samples",
+            str(samples),
+            "--plot",
+            str(plot),
+            "--timing",
+            "trapezoid",
+            "--lambda-snap",
+            "1",
+            "--lambda-jerk",
+            "2",
+            "--speed",
+            "2",
+        ]
+    )
+    data = json.loads(out.read_text())
+    for key in REQUIRED:
+        assert key in data, key
+    assert code == (0 if data["status"] == "feasible" else 1)
+    assert data["lambda_jerk"] == 2.0 and data["timing"] == "trapezoid"
+    assert data["min_clearance_m"] >= data["min_clearance_lower_bound_m"]
+    traj = load_trajectory(out)
+    assert traj.duration == pytest.approx(sum(data["segment_times_s"]))
+    with samples.open() as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0] == csv_header(4)
+    assert float(rows[-1][0]) == pytest.approx(traj.duration)
+    p, y = traj.evaluate(float(rows[10][0]))
+    np.testing.assert_allclose([float(v) for v in rows[10][1:5]], [*p[0], y[0]], rtol=1e-12)
+    assert plot.stat().st_size > 10_000
+
+
+def test_cli_bad_input_writes_nothing(planned, tmp_path, capsys):
+    out = tmp_path / "t.json"
+    base = ["trajectory", "--world", str(planned / "world.json"), "--out", str(out)]
+    assert main([*base, "--path", str(tmp_path / "missing.json")]) == 2
+    other = tmp_path / "other.json"
+    other.write_text(
+        json.dumps({"waypoints": [[10, 10, 5], [20, 20, 5]], "world_name": "dense250_s99"})
+    )
+    assert main([*base, "--path", str(other)]) == 2
+    assert "planned on world" in capsys.readouterr().err
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"waypoints": [[10, 10, 5]]}))
+    assert main([*base, "--path", str(bad)]) == 2
+    outside = tmp_path / "outside.json"
+    outside.write_text(json.dumps({"waypoints": [[10, 10, 5], [200, 20, 5]]}))
+    assert main([*base, "--path", str(outside)]) == 2
+    assert main([*base, "--path", str(planned / "path.json"), "--order", "2"]) == 2
+    assert (
+        main(
+            [
+                *base,
+                "--path",
+                str(planned / "path.json"),
+                "--constraints",
+                "corridor",
+                "--solver",
+                "kkt",
+            ]
+        )
+        == 2
+    )
+    with pytest.raises(SystemExit) as exc:
+        main([*base, "--path", str(planned / "path.json"), "--lambda-snap", "-1"])
+    assert exc.value.code == 2
+    assert not out.exists()
+
+
+def test_cli_infeasible_result_is_written_with_exit_1(tmp_path):
+    from uavbench.benchmark.world import Cylinder, CylinderWorld, save_world
+
+    world = CylinderWorld(
+        low=(-5.0, -5.0, 0.0),
+        high=(30.0, 30.0, 10.0),
+        cylinders=(Cylinder(18.2, 1.8, 1.0, 0.0, 10.0),),
+        start=(0.0, 0.0, 5.0),
+        goal=(20.0, 20.0, 5.0),
+        name="corner",
+    )
+    save_world(world, tmp_path / "w.json")
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps({"waypoints": [[0, 0, 5], [20, 0, 5], [20, 20, 5]]}))
+    out = tmp_path / "t.json"
+    code = main(
+        [
+            "trajectory",
+            "--path",
+            str(path),
+            "--world",
+            str(tmp_path / "w.json"),
+            "--out",
+            str(out),
+            "--speed",
+            "9",
+        ]
+    )  # 9 m/s average: too fast for 10 m/s
+    data = json.loads(out.read_text())
+    assert data["status"] == "infeasible-dynamics"
+    assert code == 1
+    assert data["violations"]
