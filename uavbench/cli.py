@@ -60,6 +60,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("MPLBACKEND", "Agg")
+    # user planners given as module.path:ClassName are importable from the working
+    # directory, as with `python -m` (appended: never shadows installed packages)
+    if os.getcwd() not in sys.path:
+        sys.path.append(os.getcwd())
     args = build_parser().parse_args(argv)
     try:
         code = int(args._run(args))

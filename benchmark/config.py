@@ -1,0 +1,297 @@
+"""Benchmark configuration: a TOML (or config.json) file plus command-line overrides.
+
+Schema (every key optional; unknown keys are errors)::
+
+    planners = ["RRTstar", "InformedRRTstar", "BDIPRRTstar+greedy"]
+    runs = 20                 # runs per planner and world
+    time = 1.0                # seconds per run
+    workers = 1               # worker processes
+    out = "reports/bench"     # output folder
+    seed = 1                  # base seed; every shard's OMPL seed derives from it
+    goal_tolerance = 0.5      # m
+    checker = "exact"         # collision checker strategy (exact | fcl)
+    memory_mb = 4096.0        # OMPL's per-run memory limit
+    progress_interval = 0.05  # s, grid of progress rows between solution events
+    simplify = false          # let OMPL simplify solutions after each run (off: the paper's setup)
+
+    # worlds: any mix of built-in names / files, and generated seeds
+    worlds = ["dense250", "my_world.json"]
+    seeds = [0, 1, 2]
+    cylinders = 250
+    dim = 3
+
+    [params.BDIPRRTstar]      # planner parameters by registry name
+    k_e = 1.5
+
+A ``config.json`` written by a previous ``uavbench bench`` is also accepted (its
+``bench`` object has this schema), so one command reruns an experiment.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from .world import BUILTIN_WORLDS, CylinderWorld, WorldError, generate_world, load_world
+
+__all__ = [
+    "DEFAULT_PLANNERS",
+    "BenchConfig",
+    "ConfigError",
+    "WorldSpec",
+    "load_config",
+]
+
+#: The quick preset's planners (issue 7), also ``bench``'s default.
+DEFAULT_PLANNERS = (
+    "RRTstar",
+    "InformedRRTstar",
+    "BiTRRT",
+    "RRTConnect+greedy",
+    "AORRTC",
+    "PRRTstar+greedy",
+    "BDIPRRTstar+greedy",
+)
+
+
+class ConfigError(ValueError):
+    """A malformed or inconsistent benchmark configuration (names the key)."""
+
+
+@dataclass(frozen=True)
+class WorldSpec:
+    """Where a world comes from: a built-in name, a file, or a generator seed."""
+
+    kind: str  # "builtin" | "file" | "seed"
+    value: str | int
+    cylinders: int | None = None
+    dim: int = 3
+
+    def load(self) -> CylinderWorld:
+        if self.kind == "builtin":
+            from .world import default_world
+
+            return default_world(str(self.value))
+        if self.kind == "file":
+            return load_world(self.value)
+        return generate_world(int(self.value), self.cylinders, self.dim)
+
+    def to_json(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class BenchConfig:
+    """The effective configuration of a sweep (see the module docstring)."""
+
+    planners: tuple[str, ...] = DEFAULT_PLANNERS
+    runs: int = 20
+    time: float = 1.0
+    workers: int = 1
+    out: str = "reports/bench"
+    seed: int = 1
+    goal_tolerance: float = 0.5
+    checker: str = "exact"
+    memory_mb: float = 4096.0
+    progress_interval: float = 0.05
+    simplify: bool = False
+    worlds: tuple[WorldSpec, ...] = (WorldSpec("builtin", "dense250"),)
+    params: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+    def validate(self) -> None:
+        if not self.planners:
+            raise ConfigError("planners: at least one planner is needed")
+        if len(set(self.planners)) != len(self.planners):
+            raise ConfigError("planners: a planner is listed twice")
+        if not (isinstance(self.runs, int) and self.runs > 0):
+            raise ConfigError(f"runs: must be a positive integer, got {self.runs!r}")
+        for key in ("time", "goal_tolerance", "memory_mb", "progress_interval"):
+            v = getattr(self, key)
+            if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
+                raise ConfigError(f"{key}: must be a positive number, got {v!r}")
+        if not (isinstance(self.workers, int) and self.workers > 0):
+            raise ConfigError(f"workers: must be a positive integer, got {self.workers!r}")
+        if not isinstance(self.seed, int) or self.seed < 0:
+            raise ConfigError(f"seed: must be an integer >= 0, got {self.seed!r}")
+        if self.checker not in ("exact", "fcl"):
+            raise ConfigError(f"checker: must be 'exact' or 'fcl', got {self.checker!r}")
+        if not self.worlds:
+            raise ConfigError("worlds: at least one world is needed")
+        for name in self.params:
+            if name not in self.planners:
+                raise ConfigError(f"params.{name}: planner {name!r} is not in planners")
+
+    def to_json(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["planners"] = list(self.planners)
+        d["worlds"] = [w.to_json() for w in self.worlds]
+        return d
+
+
+_KEYS = {
+    "planners",
+    "runs",
+    "time",
+    "workers",
+    "out",
+    "seed",
+    "goal_tolerance",
+    "checker",
+    "memory_mb",
+    "progress_interval",
+    "simplify",
+    "worlds",
+    "seeds",
+    "cylinders",
+    "dim",
+    "params",
+}
+
+
+def _world_specs_from(
+    worlds: list[Any] | None, seeds: list[Any] | None, cylinders: Any, dim: Any, base: Path
+) -> tuple[WorldSpec, ...]:
+    specs: list[WorldSpec] = []
+    if dim is None:
+        dim = 3
+    if dim not in (2, 3):
+        raise ConfigError(f"dim: must be 2 or 3, got {dim!r}")
+    if cylinders is not None and (
+        isinstance(cylinders, bool) or not isinstance(cylinders, int) or cylinders < 0
+    ):
+        raise ConfigError(f"cylinders: must be an integer >= 0, got {cylinders!r}")
+    for w in worlds or []:
+        if isinstance(w, dict):  # the config.json form
+            try:
+                specs.append(WorldSpec(**w))
+            except TypeError as exc:
+                raise ConfigError(f"worlds: bad entry {w!r} ({exc})") from None
+        elif isinstance(w, str) and w in BUILTIN_WORLDS:
+            specs.append(WorldSpec("builtin", w))
+        elif isinstance(w, str):
+            p = Path(w)
+            if not p.is_absolute():
+                p = base / p
+            specs.append(WorldSpec("file", str(p)))
+        else:
+            raise ConfigError(f"worlds: entries must be names or file paths, got {w!r}")
+    for s in seeds or []:
+        if isinstance(s, bool) or not isinstance(s, int) or s < 0:
+            raise ConfigError(f"seeds: must be integers >= 0, got {s!r}")
+        specs.append(WorldSpec("seed", s, cylinders, dim))
+    return tuple(specs)
+
+
+def _from_mapping(data: dict[str, Any], base: Path) -> dict[str, Any]:
+    if "bench" in data and isinstance(data["bench"], dict) and "planners" not in data:
+        data = data["bench"]  # a config.json written by a previous run
+    unknown = sorted(set(data) - _KEYS)
+    if unknown:
+        raise ConfigError(f"{unknown[0]}: unknown key (known: {', '.join(sorted(_KEYS))})")
+    out: dict[str, Any] = {}
+    for key in (
+        "runs",
+        "time",
+        "workers",
+        "out",
+        "seed",
+        "goal_tolerance",
+        "checker",
+        "memory_mb",
+        "progress_interval",
+        "simplify",
+    ):
+        if key in data:
+            out[key] = data[key]
+    if "planners" in data:
+        p = data["planners"]
+        if not isinstance(p, list) or not all(isinstance(x, str) for x in p):
+            raise ConfigError("planners: must be a list of planner names")
+        out["planners"] = tuple(p)
+    if "worlds" in data or "seeds" in data:
+        for key in ("worlds", "seeds"):
+            if key in data and not isinstance(data[key], list):
+                raise ConfigError(f"{key}: must be a list")
+        out["worlds"] = _world_specs_from(
+            data.get("worlds"), data.get("seeds"), data.get("cylinders"), data.get("dim"), base
+        )
+    if "params" in data:
+        params = data["params"]
+        if not isinstance(params, dict) or not all(isinstance(v, dict) for v in params.values()):
+            raise ConfigError("params: must be a table of tables ([params.PlannerName])")
+        out["params"] = {k: dict(v) for k, v in params.items()}
+    for key, typ in (("runs", int), ("workers", int), ("seed", int)):
+        if key in out and (isinstance(out[key], bool) or not isinstance(out[key], typ)):
+            raise ConfigError(f"{key}: must be an integer, got {out[key]!r}")
+    if "simplify" in out and not isinstance(out["simplify"], bool):
+        raise ConfigError("simplify: must be true or false")
+    if "out" in out and not isinstance(out["out"], str):
+        raise ConfigError("out: must be a string")
+    return out
+
+
+def load_config(path: str | Path | None = None, **overrides: Any) -> BenchConfig:
+    """Read a TOML/JSON config (optional), apply non-None ``overrides``, validate.
+
+    ``overrides`` use the same keys as the file (``worlds``/``seeds``/``cylinders``/``dim``
+    given together replace the file's worlds).
+    """
+    fields: dict[str, Any] = {}
+    if path is not None:
+        p = Path(path)
+        try:
+            raw = p.read_bytes()
+        except OSError as exc:
+            raise ConfigError(f"config: cannot read {p}: {exc.strerror or exc}") from None
+        try:
+            if p.suffix == ".json":
+                data = json.loads(raw)
+            else:
+                data = tomllib.loads(raw.decode("utf-8"))
+        except (json.JSONDecodeError, tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            raise ConfigError(f"config: {p} is malformed ({exc})") from None
+        if not isinstance(data, dict):
+            raise ConfigError(f"config: {p} must hold a table/object")
+        fields.update(_from_mapping(data, p.parent))
+    world_keys = {k: overrides.pop(k, None) for k in ("worlds", "seeds", "cylinders", "dim")}
+    if world_keys["worlds"] or world_keys["seeds"]:
+        fields["worlds"] = _world_specs_from(
+            world_keys["worlds"],
+            world_keys["seeds"],
+            world_keys["cylinders"],
+            world_keys["dim"],
+            Path.cwd(),
+        )
+    elif world_keys["cylinders"] is not None:
+        raise ConfigError("cylinders: needs seeds")
+    for key, value in overrides.items():
+        if value is not None:
+            if key == "planners":
+                value = tuple(value)
+            fields[key] = value
+    cfg = replace(BenchConfig(), **fields)
+    cfg.validate()
+    return cfg
+
+
+def load_worlds(cfg: BenchConfig) -> list[tuple[str, CylinderWorld, WorldSpec]]:
+    """Load every world (errors name the world), with unique experiment names."""
+    out: list[tuple[str, CylinderWorld, WorldSpec]] = []
+    seen: dict[str, int] = {}
+    for spec in cfg.worlds:
+        try:
+            world = spec.load()
+        except WorldError as exc:
+            raise ConfigError(f"worlds: {exc}") from None
+        name = world.name
+        if name in seen:
+            seen[name] += 1
+            name = f"{name}_{seen[name]}"
+        else:
+            seen[name] = 1
+        out.append((name, world, spec))
+    return out

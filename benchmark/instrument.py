@@ -1,0 +1,234 @@
+"""A time-stamped wrapper that measures any planner inside ``ompl.tools.Benchmark``.
+
+Why a wrapper: the ompl 2.0.1 wheel cannot register Python progress properties
+(``addPlannerProgressProperty`` is not bound) and its
+``ProblemDefinition.setIntermediateSolutionCallback`` rejects Python callables (the
+binding lacks nanobind's ``std::function`` caster: verified), and OMPL's progress
+thread polls every 50 ms. So every benchmarked planner — C++ built-in or Python — runs
+inside :class:`InstrumentedPlanner`, an ``ob.Planner`` with the inner planner's name that
+calls ``inner.solve`` with its own termination condition. That condition is evaluated
+by the inner planner once per iteration; besides forwarding the benchmark's condition it
+watches ``pdef.getSolutionCount()``, so the moment an exact solution (or a better one)
+appears is stamped to within one planner iteration. It also captures the collision
+counters and the path right at the end of ``solve`` (before OMPL's own post-run checks
+and simplification touch the checker), and turns any exception escaping the inner
+planner into a CRASH status, so one bad run never aborts a benchmark.
+
+The cost is one Python call per inner iteration (measured by ``uavbench bench-perf``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import traceback
+from dataclasses import dataclass, field
+from typing import Any
+
+from ompl import base as ob
+
+__all__ = ["InstrumentedPlanner", "RunRecord", "parse_settings"]
+
+
+@dataclass
+class RunRecord:
+    """What one run measured (filled by :class:`InstrumentedPlanner` and the harness)."""
+
+    solve_time: float = math.nan
+    status: str = ""
+    state_checks: int = 0
+    segment_checks: int = 0
+    #: (time since solve start s, best cost) at each exact-solution improvement
+    events: list[tuple[float, float]] = field(default_factory=list)
+    first_solution_time: float = math.nan
+    first_solution_length: float = math.nan
+    points: list[tuple[float, ...]] = field(default_factory=list)
+    exact: bool = False
+    error: str | None = None
+    planner_stats: dict[str, Any] = field(default_factory=dict)
+    planner_progress: list[tuple[float, float]] = field(default_factory=list)
+
+
+def _points(path: ob.Path, dim: int) -> list[tuple[float, ...]]:
+    # a ProblemDefinition's solution is a base Path; geometric ones expose getStates
+    states = path.getStates()
+    if dim == 3:
+        return [(s[0], s[1], s[2]) for s in states]
+    return [tuple(s[i] for i in range(dim)) for s in states]
+
+
+def parse_settings(text: str) -> dict[str, str]:
+    """Parse ``Planner.printSettings()`` ("Declared parameters ...:\\nname = value")."""
+    out: dict[str, str] = {}
+    for line in text.splitlines():
+        name, sep, value = line.partition(" = ")
+        if sep and name.strip() and " " not in name.strip():
+            out[name.strip()] = value.strip()
+    return out
+
+
+class InstrumentedPlanner(ob.Planner):
+    """Wrap ``inner`` (same name) to time-stamp solutions and capture per-run effort.
+
+    Parameters
+    ----------
+    si : ob.SpaceInformation
+    inner : ob.Planner
+        Any planner on the same ``si`` (C++ built-in or Python subclass).
+    checker : object with ``reset_counters()`` and ``counters()``
+        The collision checker behind ``si`` (counts every check of every planner).
+    dim : int
+        State dimension (for copying the path out).
+    """
+
+    def __init__(self, si: ob.SpaceInformation, inner: ob.Planner, checker, dim: int) -> None:
+        super().__init__(si, inner.getName())
+        self.inner = inner
+        self.checker = checker
+        self.dim = dim
+        self.record = RunRecord()
+        self.is_python = hasattr(inner, "stats")
+
+    # OMPL's contract -------------------------------------------------------------
+    def setup(self) -> None:
+        super().setup()
+        self.inner.setProblemDefinition(self.getProblemDefinition())
+        self.inner.setup()
+
+    def clear(self) -> None:
+        super().clear()
+        self.inner.clear()
+        # Set up again after clearing: OMPL 2.0.1's AORRTC keeps its old cost bound through
+        # clear() and only resets it in setup() (measured: every run after the first then
+        # times out). setup() after clear() is harmless for every other planner.
+        if self.getProblemDefinition() is not None:
+            self.inner.setup()
+        self.record = RunRecord()
+
+    def solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
+        rec = RunRecord()
+        self.record = rec
+        try:
+            pdef = self.getProblemDefinition()
+            opt = pdef.getOptimizationObjective()
+            clock = time.perf_counter
+            seen = [pdef.getSolutionCount()]
+
+            def note_solution(now: float) -> None:
+                if not pdef.hasExactSolution():
+                    return
+                path = pdef.getSolutionPath()
+                cost = float(path.cost(opt).value()) if opt is not None else float(path.length())
+                if not rec.events or cost < rec.events[-1][1]:
+                    rec.events.append((now, cost))
+                    if math.isnan(rec.first_solution_time):
+                        rec.first_solution_time = now
+                        rec.first_solution_length = float(path.length())
+
+            best_cost = getattr(self.inner, "bestCost", None) if not self.is_python else None
+            if best_cost is not None and math.isfinite(best_cost().value()):
+                # a stale bound kept through clear() (AORRTC does this): watch pdef instead
+                best_cost = None
+
+            def terminate() -> bool:
+                if ptc():
+                    return True
+                n = pdef.getSolutionCount()
+                if n != seen[0]:
+                    seen[0] = n
+                    note_solution(clock() - t0)
+                return False
+
+            def terminate_cost() -> bool:
+                # RRT*-family planners add their solution to pdef only when solve ends;
+                # their bestCost() shows the first (and each better) solution at once
+                if ptc():
+                    return True
+                c = best_cost().value()
+                if c < last_cost[0]:
+                    last_cost[0] = c
+                    now = clock() - t0
+                    rec.events.append((now, c))
+                    if math.isnan(rec.first_solution_time):
+                        rec.first_solution_time = now
+                        rec.first_solution_length = c if is_length else math.nan
+                return False
+
+            last_cost = [math.inf]
+            is_length = opt is None or "PathLength" in type(opt).__name__
+
+            inner_ptc = ob.PlannerTerminationCondition(
+                terminate_cost if best_cost is not None else terminate
+            )
+            self.checker.reset_counters()
+            t0 = clock()
+            try:
+                status = self.inner.solve(inner_ptc)
+            except Exception:  # a planner must never abort the benchmark
+                rec.error = traceback.format_exc(limit=3).strip().splitlines()[-1]
+                status = ob.PlannerStatus(ob.PlannerStatus.CRASH)
+            rec.solve_time = clock() - t0
+            counts = self.checker.counters()
+            rec.state_checks = counts["state_checks"]
+            rec.segment_checks = counts["segment_checks"]
+            if best_cost is not None:
+                terminate_cost_final = best_cost().value()
+                if terminate_cost_final < last_cost[0] and pdef.hasExactSolution():
+                    rec.events.append((rec.solve_time, terminate_cost_final))
+                    if math.isnan(rec.first_solution_time):
+                        rec.first_solution_time = rec.solve_time
+                        rec.first_solution_length = terminate_cost_final if is_length else math.nan
+            elif pdef.getSolutionCount() != seen[0]:  # added as the planner returned
+                note_solution(rec.solve_time)
+            if pdef.hasSolution():
+                rec.points = _points(pdef.getSolutionPath(), self.dim)
+                rec.exact = bool(pdef.hasExactSolution())
+            if not isinstance(status, ob.PlannerStatus):
+                rec.error = rec.error or f"solve returned {type(status).__name__}"
+                status = ob.PlannerStatus(ob.PlannerStatus.CRASH)
+            err = getattr(self.inner, "last_error", None)
+            if err and not rec.error:
+                rec.error = str(err)
+            rec.status = str(status)
+            return status
+        except Exception:
+            rec.error = traceback.format_exc(limit=3).strip().splitlines()[-1]
+            rec.status = "Crash"
+            return ob.PlannerStatus(ob.PlannerStatus.CRASH)
+
+    # Harness helpers ----------------------------------------------------------------
+    def collect(self) -> None:
+        """After a run: read the inner planner's own statistics (Python planners)."""
+        if not self.is_python:
+            return
+        rec = self.record
+        try:
+            rec.planner_stats = dict(self.inner.stats())
+        except Exception as exc:
+            rec.planner_stats = {}
+            rec.error = rec.error or f"stats() failed: {exc!r}"
+        try:
+            rec.planner_progress = [(float(t), float(c)) for t, c in self.inner.progress()]
+        except Exception:
+            rec.planner_progress = []
+
+    def graph_size(self) -> tuple[int, int]:
+        """(states, motions) of the inner planner's graph for the last run."""
+        if self.is_python:
+            s = self.record.planner_stats
+            return int(s.get("graph_states", 0) or 0), int(s.get("graph_motions", 0) or 0)
+        data = ob.PlannerData(self.getSpaceInformation())
+        self.inner.getPlannerData(data)
+        return int(data.numVertices()), int(data.numEdges())
+
+    def settings(self) -> dict[str, str]:
+        """The inner planner's parameters, for ``plannerConfigs.settings``."""
+        if hasattr(self.inner, "params_record"):
+            try:
+                return {str(k): str(v) for k, v in self.inner.params_record().items()}
+            except Exception:
+                return {}
+        try:
+            return parse_settings(self.inner.printSettings())
+        except Exception:
+            return {}

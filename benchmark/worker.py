@@ -1,0 +1,206 @@
+"""One benchmark shard (one world x one planner x N runs) in its own process.
+
+``python -m uavbench.benchmark.worker SHARD.json`` builds the OMPL problem, runs OMPL's
+``ompl.tools.Benchmark`` with the planner wrapped in
+:class:`~uavbench.benchmark.instrument.InstrumentedPlanner`, injects our metrics and
+progress rows into the recorded experiment data (the route OMPL_NOTES verifies: post-run
+callbacks only see copies), and saves the OMPL log atomically. A fresh process per shard
+means OMPL's RNG can be seeded per shard (it takes one seed per process) and a segfault
+loses only this shard.
+
+Progress is reported to the parent on stdout as lines ``@@run <j>`` after each run.
+"""
+
+from __future__ import annotations
+
+import gc
+import json
+import math
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+from .collision import ExactChecker
+from .instrument import InstrumentedPlanner, RunRecord
+from .world import world_from_dict
+
+__all__ = ["PROGRESS_PREFIX", "run_shard"]
+
+PROGRESS_PREFIX = "@@run "
+
+#: registry/stat keys mapped onto the harness's own columns (not repeated as extra columns)
+_HANDLED_STATS = {
+    "state_checks",
+    "segment_checks",
+    "first_solution_time",
+    "first_solution_length",
+    "graph_states",
+    "graph_motions",
+}
+
+
+def _fmt(value: Any) -> str:
+    """A log value: floats with repr (numpy scalars are converted), bools as 0/1."""
+    if value is None:
+        return ""
+    if hasattr(value, "item") and not isinstance(value, str):
+        value = value.item()
+    if isinstance(value, bool):
+        return "1" if value else "0"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        return repr(value) if math.isfinite(value) else ""
+    return str(value).replace(";", ",").replace("\n", " ")
+
+
+def _column(key: str, value: Any) -> str:
+    """An OMPL log property name ("name TYPE") for one of a planner's own statistics."""
+    if hasattr(value, "item") and not isinstance(value, str):
+        value = value.item()
+    typ = "BOOLEAN" if isinstance(value, bool) else "INTEGER" if isinstance(value, int) else "REAL"
+    name = "".join(ch if ch.isalnum() else " " for ch in key).strip().lower()
+    return f"{' '.join(name.split())} {typ}"
+
+
+def _progress_rows(rec: RunRecord, interval: float, horizon: float) -> list[dict[str, str]]:
+    """Best cost over time: every improvement (exact times) plus a regular grid."""
+    events = rec.planner_progress or rec.events
+    events = sorted((float(t), float(c)) for t, c in events if math.isfinite(t))
+    times = {round(i * interval, 9) for i in range(int(horizon / interval) + 1)}
+    times.update(round(t, 9) for t, _ in events)
+    rows = []
+    best = math.inf
+    k = 0
+    for t in sorted(times):
+        while k < len(events) and events[k][0] <= t + 1e-12:
+            best = min(best, events[k][1])
+            k += 1
+        cost = _fmt(best) if math.isfinite(best) else ""
+        rows.append({"best cost REAL": cost, "time REAL": repr(t)})
+    return rows
+
+
+def run_shard(spec: dict[str, Any]) -> None:
+    """Run the shard described by ``spec`` (see ``runner._shard_spec``) and save its log."""
+    from ompl import tools as ot
+
+    from ..planners import registry
+    from .ompl_setup import build_problem, quiet_ompl
+
+    quiet_ompl("error")
+    if spec.get("ompl_seed"):
+        from ompl import util as ou
+
+        ou.RNG.setSeed(int(spec["ompl_seed"]))
+    world = world_from_dict(spec["world"], name=spec["experiment"])
+    problem = build_problem(world, checker=spec["checker"], goal_tolerance=spec["goal_tolerance"])
+    verifier = ExactChecker(world)  # independent counts: never pollutes the planner's effort
+    entry = registry.resolve(spec["planner"])
+    inner = entry.allocate(problem.si)
+    if spec.get("params"):
+        registry.apply_params(inner, spec["params"])
+    wrapped = InstrumentedPlanner(problem.si, inner, problem.checker, world.dim)
+    records: list[RunRecord] = []
+    extra: list[dict[str, Any]] = []
+
+    bench = ot.Benchmark(problem.ss, spec["experiment"])
+    for name, typ, value in spec["experiment_parameters"]:
+        bench.addExperimentParameter(name, typ, str(value))
+    bench.addPlanner(wrapped)
+
+    def post_run(_planner, _run) -> None:
+        # exceptions must not cross into C++ (they would abort the whole benchmark)
+        try:
+            wrapped.collect()
+            rec = wrapped.record
+            pts = rec.points
+            row: dict[str, Any] = {}
+            states, motions = wrapped.graph_size()
+            row["graph states INTEGER"] = states
+            row["graph motions INTEGER"] = motions
+            if pts:
+                row["exact clearance REAL"] = verifier.path_clearance(pts)
+                row["exactly valid BOOLEAN"] = verifier.path_valid(pts)
+            else:
+                row["exact clearance REAL"] = None
+                row["exactly valid BOOLEAN"] = False
+            records.append(rec)
+            extra.append(row)
+        except Exception as exc:  # pragma: no cover - defensive
+            records.append(RunRecord(error=f"harness post-run failed: {exc!r}"))
+            extra.append({})
+        print(f"{PROGRESS_PREFIX}{len(records)}", flush=True)
+
+    bench.setPostRunEvent(post_run)
+    req = ot.Request(
+        float(spec["time"]),
+        float(spec["memory_mb"]),
+        int(spec["runs"]),
+        0.05,
+        False,  # displayProgress: our own progress bar
+        False,  # saveConsoleOutput: no .console files
+        bool(spec["simplify"]),
+    )
+    bench.benchmark(req)
+    bench.setPostRunEvent(lambda p, r: None)
+
+    data = bench.getRecordedExperimentData()
+    pe = data.planners[0]
+    runs = pe.runs
+    for j, run in enumerate(runs):
+        rec = records[j] if j < len(records) else RunRecord(error="no record")
+        row = extra[j] if j < len(extra) else {}
+        stats = rec.planner_stats
+        row["state checks INTEGER"] = rec.state_checks
+        row["segment checks INTEGER"] = rec.segment_checks
+        fst = stats.get("first_solution_time", rec.first_solution_time)
+        fsl = stats.get("first_solution_length", rec.first_solution_length)
+        if not rec.exact:
+            fst = fsl = None
+        row["first solution time REAL"] = fst
+        row["first solution length REAL"] = fsl
+        for key, value in sorted(stats.items()):
+            if key in _HANDLED_STATS or isinstance(value, str):
+                continue
+            row[_column(key, value)] = value
+        row["crashed BOOLEAN"] = rec.error is not None
+        for key, value in row.items():
+            run[key] = _fmt(value)
+    pe.common["language"] = entry.language
+    for key, value in sorted(wrapped.settings().items()):
+        pe.common[key] = _fmt(value)
+    pe.progressPropertyNames = ["best cost REAL", "time REAL"]
+    pe.runsProgressData = [
+        _progress_rows(records[j], spec["progress_interval"], max(records[j].solve_time, 0.0))
+        if j < len(records)
+        else []
+        for j in range(len(runs))
+    ]
+    errors = [{"run": j, "error": r.error} for j, r in enumerate(records) if r.error is not None]
+    out = Path(spec["log"])
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".tmp")
+    if not bench.saveResultsToFile(str(tmp)):
+        raise RuntimeError(f"OMPL could not write {tmp}")
+    side = out.with_suffix(".json")
+    side_tmp = side.with_name(side.name + ".tmp")
+    side_tmp.write_text(
+        json.dumps({"spec_hash": spec["spec_hash"], "errors": errors, "runs": len(runs)}) + "\n"
+    )
+    os.replace(side_tmp, side)
+    os.replace(tmp, out)  # the log last: its presence marks the shard complete
+    problem.close()
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    spec = json.loads(Path(argv[0]).read_text())
+    run_shard(spec)
+    gc.collect()  # OMPL objects die before interpreter exit: no nanobind leak warnings
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,119 @@
+"""``uavbench bench``: planners x runs x worlds through OMPL's Benchmark → logs, DB, report."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..errors import InputError, input_phase
+from ._common import nonneg_int, positive_float, positive_int
+
+HELP = "benchmark planners with OMPL's Benchmark: logs, benchmark.db (Planner Arena), report"
+
+
+def _csv_ints(text: str) -> list[int]:
+    try:
+        vals = [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected comma-separated integers, got {text!r}"
+        ) from None
+    if not vals or any(v < 0 for v in vals):
+        raise argparse.ArgumentTypeError(f"expected integers >= 0, got {text!r}")
+    return vals
+
+
+def _csv(text: str) -> list[str]:
+    vals = [x.strip() for x in text.split(",") if x.strip()]
+    if not vals:
+        raise argparse.ArgumentTypeError("expected at least one name")
+    return vals
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--config", metavar="FILE", help="TOML config (or a previous config.json)")
+    p.add_argument(
+        "--world", action="append", metavar="FILE", help="world file or built-in name (repeatable)"
+    )
+    p.add_argument("--seeds", type=_csv_ints, help="generated worlds, e.g. 0,1,2")
+    p.add_argument("--cylinders", type=nonneg_int, help="cylinder count for --seeds")
+    p.add_argument("--dim", type=int, choices=(2, 3), help="dimension for --seeds")
+    p.add_argument("--planners", type=_csv, help="comma-separated registry names")
+    p.add_argument("--runs", type=positive_int, help="runs per planner and world")
+    p.add_argument("--time", type=positive_float, help="time limit per run, seconds")
+    p.add_argument("--workers", type=positive_int, help="worker processes")
+    p.add_argument("--out", help="output folder (rerun with the same folder to resume)")
+    p.add_argument("--seed", type=nonneg_int, help="base seed for every shard's RNG")
+    p.add_argument(
+        "--param",
+        action="append",
+        metavar="PLANNER.NAME=VALUE",
+        help="planner parameter, e.g. BDIPRRTstar.k_e=1.5 (repeatable)",
+    )
+    p.add_argument("--no-report", action="store_true", help="skip the report")
+
+
+def config_from_args(args: argparse.Namespace):
+    from ..benchmark.config import load_config
+
+    params: dict[str, dict[str, str]] = {}
+    for item in args.param or []:
+        key, sep, value = item.partition("=")
+        planner, dot, name = key.rpartition(".")
+        if not sep or not dot or not planner or not name:
+            raise InputError(f"--param {item!r}: expected PLANNER.NAME=VALUE")
+        params.setdefault(planner, {})[name] = value
+    overrides = dict(
+        worlds=args.world,
+        seeds=args.seeds,
+        cylinders=args.cylinders,
+        dim=args.dim,
+        planners=args.planners,
+        runs=args.runs,
+        time=args.time,
+        workers=args.workers,
+        out=args.out,
+        seed=args.seed,
+    )
+    cfg = load_config(args.config, **overrides)
+    if params:
+        from dataclasses import replace
+
+        merged = {k: dict(v) for k, v in cfg.params.items()}
+        for k, v in params.items():
+            merged.setdefault(k, {}).update(v)
+        cfg = replace(cfg, params=merged)
+        cfg.validate()
+    return cfg
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..benchmark.runner import run_sweep, validate_sweep
+
+    with input_phase():
+        cfg = config_from_args(args)
+        worlds = validate_sweep(cfg)
+    res = run_sweep(cfg, worlds=worlds, argv=sys.argv)
+    for s in res.failed_shards:
+        print(
+            f"uavbench bench: shard {s.experiment} / {s.planner} failed: {s.message}",
+            file=sys.stderr,
+        )
+    crashed = sum(len(s.errors) for s in res.shards)
+    print(
+        f"{res.runs_done} runs in {res.wall_time_s:.1f} s; "
+        f"{len(res.complete)}/{len(res.experiments)} experiments complete"
+        + (f"; {crashed} runs crashed (recorded)" if crashed else "")
+        + (f"; database {res.db}" if res.db else "")
+    )
+    if res.db is not None and not args.no_report:
+        from ..benchmark.report import write_report
+
+        report = write_report(
+            res.db,
+            res.out / "report",
+            config=res.out / "config.json",
+            failures=[(s.experiment, s.planner, s.message) for s in res.failed_shards],
+        )
+        print(f"report: {report}")
+    return 0 if not res.failed_shards and res.db is not None else 1
