@@ -1,0 +1,268 @@
+r"""Prescribed-time position and attitude control (paper §3.3, eqs. 21-30), derived in full.
+
+The extracted paper lost most operators in its formulas. The law below is rebuilt from
+Lemma 1 (Song, Wang, Holloway, Krstic, Automatica 2017) and the proof of Theorem 1; every
+restored symbol is checked against a relation the paper does print.
+
+Error systems (eqs. 21-22)
+--------------------------
+With x_p1 = X - X_d, x_p2 = Ẋ - Ẋ_d and x_a1 = Θ - Θ_d, x_a2 = Θ̇ - Θ̇_d::
+
+    ẋ_p1 = x_p2,   ẋ_p2 = u/m + f_p,        f_p = -g z_I - Ẍ_d
+    ẋ_a1 = x_a2,   ẋ_a2 = J⁻¹ τ + f_a,      f_a = -J⁻¹ C Θ̇ - Θ̈_d
+
+(disturbances d_p/m and J⁻¹ d_a enter the second rows and are unknown to the controller).
+Each is a vector of decoupled double integrators, the normal form of Lemma 1 with n = 2.
+
+Time scaling
+------------
+κ = (μ1 χ1)^(h+2) (see :mod:`uavbench.control.timescale`); κ ≥ 1 and κ is known with its
+derivatives in closed form.
+
+Position law (eq. 25)
+---------------------
+The paper sets ω = κ x_p (it is κ x_p1: only this reproduces the printed ε's) and
+z = ω̇ + ρ1p ω. Then, per axis, exactly::
+
+    z = κ x_p2 + (κ̇ + ρ1p κ) x_p1
+    ż = κ (ẋ_p2 + ε1 + ε2),   ε1 = (2 κ̇ x_p2 + κ̈ x_p1) / κ,
+                              ε2 = ρ1p κ̇ x_p1 / κ + ρ1p x_p2,
+
+which matches the paper's ε1, ε2 and its "V̇ = κ zᵀ(u/m + f_p + (ε1 + ε2))" for V = ½ zᵀz.
+Choosing (eq. 25, signs restored)::
+
+    u = m (g z_I + Ẍ_d - (ε1 + ε2) - ρ1 z)
+
+gives ż = -ρ1 κ z, hence V̇ = -2 ρ1 κ V and z(t) = z(t0) exp(-ρ1 ∫_{t0}^t κ). The cascade
+ω̇ = -ρ1p ω + z is a stable filter, and x_p1 = ω / κ. Theorem 1's own check: for χ1 ≡ 1,
+κ̇/κ = (h+2) μ1 / T and z = κ [(h+2) μ1/T + ρ1p, 1] x_p, the paper's "z = μ A x_p".
+
+Attitude law (eq. 30)
+---------------------
+The same construction on (22) with ρ2, ρ2a in place of ρ1, ρ1p::
+
+    τ = J (J⁻¹ C Θ̇ + Θ̈_d - (ε1a + ε2a) - ρ2 z_a) = C Θ̇ + J (Θ̈_d - (ε1a + ε2a) - ρ2 z_a)
+
+so that the attitude error obeys exactly the designed dynamics ż_a = -ρ2 κ z_a. The ψ error is
+wrapped to (-π, π].
+
+Both laws are a time-varying PD with model feedforward: the commanded error acceleration is
+ë = a(t) e + b(t) ė with a = -(ρ κ̇ + ρ ρ_p κ + ρ_p κ̇/κ + κ̈/κ) and
+b = -(ρ κ + ρ_p + 2 κ̇/κ) (:func:`~uavbench.control.timescale.gain_schedule`).
+
+What "convergence within T" means here
+--------------------------------------
+Lemma 1 and Theorem 1 use the unbounded scaling μ = μ1^(h+2): ∫μ = T/(h+1)(μ1^(h+1) - 1)
+→ ∞ as t → t0 + T, so ‖z‖ ≤ ζ^ρ1 ‖z(t0)‖ with ζ = exp(T/(h+1)(1 - μ1^(h+1))) → 0 and the
+error reaches zero at t0 + T, with gains that blow up (Remark 1's "singularity-like issue").
+The paper's remedy, the tangent segment χ1 ≤ 1, keeps κ bounded (κ ≤ C^(h+2) = 9.28 for the
+paper's values), so the proof's step "κ ≥ μ" no longer holds and the exact statement is the
+bound above: ‖z(t0 + T)‖ = ‖z(t0)‖ exp(-ρ1 ∫κ) = ‖z(t0)‖ · 4.9e-8 for the paper's values
+(∫₀⁵ κ = 16.84), and x_p1 inherits it through the ρ1p-filter divided by κ. That is
+prescribed-time convergence to a stated level instead of to zero; after t0 + T the law is a
+constant-gain PD with poles -ρ1 C^(h+2) and -ρ1p. The tests verify numerically that the
+position error drops below 1e-3 m by t0 + T from perturbed initial states.
+
+Θ̇_d, Θ̈_d (decision)
+--------------------
+Θ_d = (φ_d, θ_d, ψ_d) comes from u and ψ_d through eqs. (19-20). Its derivatives are computed
+analytically (no finite differences, no filter) by differentiating the position law along the
+measured state::
+
+    ë_p   = (F/m) R(Θ)e3 - g z_I - Ẍ_d + f_ext           (F = m‖u_a‖, Θ measured)
+    u̇_a  = X_d⁽³⁾ + ȧ e + (a + ḃ) ė + b ë_p
+    e_p⁽³⁾ = (d‖u_a‖/dt) R e3 + ‖u_a‖ (∂(R e3)/∂Θ) Θ̇ - X_d⁽³⁾
+    ü_a  = X_d⁽⁴⁾ + ä e + (2ȧ + b̈) ė + (a + 2ḃ) ë_p + b e_p⁽³⁾
+
+then through (19-20) by the chain rule (:func:`~uavbench.control.flatness.desired_roll_pitch`).
+f_ext is the measured non-thrust specific force (``state[12:15]``, m/s²: what an accelerometer
+reads minus the commanded thrust's share, i.e. d_p/m; the simulator supplies it). Without a
+disturbance these are the exact derivatives of Θ_d(t) along the closed loop, which is what
+makes the attitude error obey its designed dynamics; with one they miss only ḋ_p/m in e_p⁽³⁾.
+Strategies (``feedforward``):
+
+- ``"measured"`` (default): as above.
+- ``"model"``: f_ext = 0 (the undisturbed model). Exact without disturbance, but under the
+  paper's d_p the derivative picks up a bias b·d_p/m (|b| ≈ 49 s⁻¹ after T, d_p/m ≈ 9 m/s²),
+  tens of rad/s in Θ̇_d, and the cascade diverges (measured: tilt beyond the bound 1.7 s after
+  the disturbance starts). Kept for the comparison.
+- Feeding forward only the reference's derivatives (X_d⁽³⁾, X_d⁽⁴⁾) diverges even without
+  disturbance with the paper's gains: the position loop's fast pole (ρ1p = 40) is faster than
+  the attitude loop's (ρ2a = 30), so the attitude loop must be told how Θ_d moves. Not offered.
+
+The thrust is F = m‖u_a‖ (the force magnitude u asks for; R(Θ_d) U = u exactly). The control
+law u itself does not use f_ext: disturbance rejection is the law's own.
+
+Infeasible demands. Eqs. (19-20) need u_a3 > 0 (a quadrotor cannot push downwards). When the
+law asks for less than :data:`~uavbench.control.params.MIN_VERTICAL_ACCEL_MPS2` the vertical
+component is clamped and the command is flagged ``saturated``. With the paper's gains the
+position loop starts as a PD with stiffness a(t0) ≈ -73.6 s⁻² (ρ1p = 40), so an initial
+vertical offset above g/73.6 = 0.13 m already asks for this; the paper notes that its initial
+errors are small.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from .base import Command
+from .dynamics import _inertia_coriolis
+from .flatness import desired_roll_pitch
+from .params import MIN_VERTICAL_ACCEL_MPS2, PAPER_QUADROTOR, QuadrotorParams
+from .timescale import PrescribedTimeScale, gain_schedule
+
+__all__ = ["PrescribedTimeController", "PrescribedTimeGains"]
+
+_TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class PrescribedTimeGains:
+    """Gains and time-scale parameters (paper §4 unless noted).
+
+    Attributes
+    ----------
+    rho1, rho1p : float
+        Position law ρ1 (1/s) and ρ1p (1/s) (paper: 1, 40).
+    rho2, rho2a : float
+        Attitude law ρ2, ρ2a (1/s) (paper: 1, 30).
+    T_s : float
+        Prescribed time T, s (paper: 5).
+    h : int
+        Exponent (paper: 2).
+    t1_s : float
+        Start of the tangent segment, s (paper: 0.5).
+    t0_s : float
+        Start of the prescribed-time interval, s (ours: 0).
+    C : float or None
+        μ1 after t0 + T (None: the continuity value, ours).
+    """
+
+    rho1: float = 1.0
+    rho1p: float = 40.0
+    rho2: float = 1.0
+    rho2a: float = 30.0
+    T_s: float = 5.0
+    h: int = 2
+    t1_s: float = 0.5
+    t0_s: float = 0.0
+    C: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("rho1", "rho1p", "rho2", "rho2a"):
+            v = getattr(self, name)
+            if not (v > 0 and math.isfinite(v)):
+                raise ValueError(f"{name} must be positive and finite, got {v}")
+        _ = self.time_scale  # validates T_s, h, t1_s, t0_s, C
+
+    @property
+    def time_scale(self) -> PrescribedTimeScale:
+        return PrescribedTimeScale(self.T_s, self.h, self.t1_s, self.t0_s, self.C)
+
+
+@dataclass(frozen=True)
+class PrescribedTimeController:
+    """The paper's prescribed-time position (eq. 25) and attitude (eq. 30) controllers.
+
+    Parameters
+    ----------
+    params : QuadrotorParams
+        Model used for feedforward (m, g, I).
+    gains : PrescribedTimeGains
+
+    Notes
+    -----
+    Call as ``controller(t, state, reference) -> Command`` (see :mod:`.base`). The derivation
+    and every choice where the paper is silent are in this module's docstring.
+    """
+
+    params: QuadrotorParams = PAPER_QUADROTOR
+    gains: PrescribedTimeGains = field(default_factory=PrescribedTimeGains)
+    name: str = "prescribed"
+    feedforward: str = "measured"
+    _scale: PrescribedTimeScale = field(init=False, repr=False, compare=False)
+
+    FEEDFORWARD = ("measured", "model")
+
+    def __post_init__(self) -> None:
+        if self.feedforward not in self.FEEDFORWARD:
+            raise ValueError(
+                f"feedforward must be one of {self.FEEDFORWARD}, got {self.feedforward!r}"
+            )
+        object.__setattr__(self, "_scale", self.gains.time_scale)
+
+    @property
+    def settle_window_s(self) -> tuple[float, float]:
+        """(t0, t0 + T), s."""
+        return self.gains.t0_s, self.gains.t0_s + self.gains.T_s
+
+    def __call__(
+        self, t: float, state: Sequence[float], reference: Sequence[Sequence[float]]
+    ) -> Command:
+        p, gn = self.params, self.gains
+        m, g = p.mass_kg, p.gravity_mps2
+        i1, i2, i3 = p.inertia_kgm2
+        r0, r1, r2, r3, r4 = reference[0], reference[1], reference[2], reference[3], reference[4]
+        x = state
+        kap = self._scale.kappa(t, 4)
+        (a, ad, add), (b, bd, bdd) = gain_schedule(kap, gn.rho1, gn.rho1p)
+        (aa,), (ba,) = gain_schedule(kap[:3], gn.rho2, gn.rho2a)
+
+        # position law: u_a = u/m = g z_I + Ẍ_d + a e + b ė
+        e = (x[0] - r0[0], x[1] - r0[1], x[2] - r0[2])
+        ed = (x[3] - r1[0], x[4] - r1[1], x[5] - r1[2])
+        ua = [r2[0] + a * e[0] + b * ed[0], r2[1] + a * e[1] + b * ed[1], 0.0]
+        ua[2] = r2[2] + a * e[2] + b * ed[2] + g
+        saturated = ua[2] < MIN_VERTICAL_ACCEL_MPS2
+        if saturated:
+            ua[2] = MIN_VERTICAL_ACCEL_MPS2
+        nrm = math.sqrt(ua[0] * ua[0] + ua[1] * ua[1] + ua[2] * ua[2])
+
+        # measured body z axis and its rate
+        phi, theta, psi = x[6], x[7], x[8]
+        dphi, dtheta, dpsi = x[9], x[10], x[11]
+        sf, cf = math.sin(phi), math.cos(phi)
+        st, ct = math.sin(theta), math.cos(theta)
+        sp, cp = math.sin(psi), math.cos(psi)
+        b3 = (cp * st * cf + sp * sf, sp * st * cf - cp * sf, ct * cf)
+        b3d = (
+            (-cp * st * sf + sp * cf) * dphi
+            + cp * ct * cf * dtheta
+            + (-sp * st * cf + cp * sf) * dpsi,
+            (-sp * st * sf - cp * cf) * dphi
+            + sp * ct * cf * dtheta
+            + (cp * st * cf + sp * sf) * dpsi,
+            -ct * sf * dphi - st * cf * dtheta,
+        )
+        # derivatives of u_a along the measured state (module docstring)
+        if len(x) >= 15 and self.feedforward == "measured":
+            fe = (x[12], x[13], x[14] - g)
+        else:
+            fe = (0.0, 0.0, -g)
+        edd = [nrm * b3[i] - r2[i] + fe[i] for i in range(3)]
+        ua_d = [r3[i] + ad * e[i] + (a + bd) * ed[i] + b * edd[i] for i in range(3)]
+        nrm_d = (ua[0] * ua_d[0] + ua[1] * ua_d[1] + ua[2] * ua_d[2]) / nrm
+        eddd = [nrm_d * b3[i] + nrm * b3d[i] - r3[i] for i in range(3)]
+        c1, c2 = 2.0 * ad + bdd, a + 2.0 * bd
+        ua_dd = [r4[i] + add * e[i] + c1 * ed[i] + c2 * edd[i] + b * eddd[i] for i in range(3)]
+        phi_d, theta_d, phi_dd1, theta_dd1, phi_dd2, theta_dd2 = desired_roll_pitch(
+            ua, ua_d, ua_dd, r0[3], r1[3], r2[3]
+        )
+
+        # attitude law: Θ̈_cmd = Θ̈_d + a_a e_a + b_a ė_a, τ = J Θ̈_cmd + C Θ̇
+        ea0, ea1 = phi - phi_d, theta - theta_d
+        ea2 = math.remainder(psi - r0[3], _TWO_PI)
+        q0 = phi_dd2 + aa * ea0 + ba * (dphi - phi_dd1)
+        q1 = theta_dd2 + aa * ea1 + ba * (dtheta - theta_dd1)
+        q2 = r2[3] + aa * ea2 + ba * (dpsi - r1[3])
+        j13, j22, j23, j33, cq0, cq1, cq2 = _inertia_coriolis(
+            sf, cf, st, ct, dphi, dtheta, dpsi, i1, i2, i3
+        )
+        tau = (
+            i1 * q0 + j13 * q2 + cq0,
+            j22 * q1 + j23 * q2 + cq1,
+            j13 * q0 + j23 * q1 + j33 * q2 + cq2,
+        )
+        return Command(m * nrm, tau, (phi_d, theta_d, r0[3]), saturated)
