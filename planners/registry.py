@@ -122,7 +122,9 @@ def _from_import_path(spec: str) -> PlannerEntry:
     try:
         module = importlib.import_module(module_name)
     except ImportError as exc:
-        raise UnknownPlannerError(f"planner {spec!r}: cannot import {module_name!r}: {exc}") from None
+        raise UnknownPlannerError(
+            f"planner {spec!r}: cannot import {module_name!r}: {exc}"
+        ) from None
     obj = module
     for part in attr.split("."):
         try:

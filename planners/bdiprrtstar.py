@@ -1,0 +1,316 @@
+"""BDIP-RRT*: bidirectional dynamic informed P-RRT* (Zhu et al., Actuators 2025, §3.1, Alg. 1).
+
+Two trees, ``T_a`` rooted at the start and ``T_b`` rooted at the goal (a state sampled
+from the goal region), never swapped. One iteration (SPEC §3):
+
+1. **Sample** ``x_rand`` from an ellipsoid (:class:`.sampling.Ellipsoid`): foci
+   ``(start, goal)`` until both trees have an inserted node, afterwards the parents of the
+   most recently inserted nodes of ``T_a`` and ``T_b`` (the *dynamic* ellipse); the focal
+   distance is floored at ``range``. ``x_ball`` is uniform by volume in the shell
+   ``shell_p <= |x| <= 1`` (the paper's probability adjustment). Samples outside the
+   bounds are redrawn (counted).
+2. **RGD** toward the attractor (:mod:`.rgd`): by default the other tree's newest node
+   (its root before it has one) — the trees are pulled toward each other's fronts, the
+   "sample bias through a potential field" of the text. ``attractor="goal"`` is the
+   literal reading (``T_a`` toward the goal, ``T_b`` toward the start). Samples in
+   collision are rejected (paper §4).
+3. **T_a step**: the RRT* extend of :mod:`.star` (Nearest, Steer, Near, ListSort,
+   ChooseBestParent, Insert, Rewire).
+4. **Connection** (``connect="nearest"``, default): the new node is joined to its nearest
+   node of the other tree when that is within ``connect_distance`` and the segment is
+   collision-free; the text's "until the distance between them is less than a certain
+   threshold". ``connect="newest"`` is Algorithm 1 line 29 as written: only the two
+   newest nodes are tested (after the ``T_b`` step, within ``connect_distance``).
+5. **T_b step** (only if ``T_a`` inserted): a sample from the *static* ellipse
+   ``(start, goal)`` (line 20; ``tree_b_ellipse="dynamic"`` uses the dynamic one), RGD,
+   and the extend from ``T_b``'s node nearest to ``x_new`` (line 19 as written;
+   ``tree_b_nearest="sample"`` steers from the node nearest to the sample instead),
+   then the connection test of ``x_new_b`` against ``T_a``.
+
+The path is ``root_a ... x_a`` followed by ``x_b ... root_b``. The planner returns at the
+first connection (a fast first-solution planner). With ``anytime`` it keeps growing both
+trees until the termination condition, collecting connections, and returns the
+cheapest (cost-to-come through both trees, re-evaluated as rewiring lowers them).
+
+The greedy shortcut of Algorithm 1 line 30 is the separate post-processor
+(:mod:`.greedy`): ``BDIPRRTstar+greedy``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from ompl import base as ob
+
+from .base import Param
+from .registry import register
+from .sampling import BallShellSource, Ellipsoid
+from .star import STAR_PARAMS, StarPlanner, polyline_length
+from .tree import Tree
+
+__all__ = ["BDIPRRTstar"]
+
+#: Redraws of an out-of-bounds ellipsoid sample before the iteration gives up (the
+#: termination condition is checked between iterations).
+_MAX_REDRAWS = 100
+
+
+class BDIPRRTstar(StarPlanner):
+    """BDIP-RRT* (Zhu, Gao, Li & Li, "Fast Dynamic P-RRT*-Based UAV Path Planning and
+    Trajectory Tracking Control Under Dense Obstacles", Actuators 14(5) 211, 2025).
+
+    See the module docstring for the algorithm and every decision taken where the paper
+    is silent.
+    """
+
+    NAME = "BDIPRRTstar"
+    PARAMS = (
+        *STAR_PARAMS,
+        Param(
+            "k_e",
+            float,
+            1.3,
+            low=1.0,
+            low_open=True,
+            description="ellipsoid transverse diameter / focal distance (SPEC §3 default 1.3)",
+        ),
+        Param(
+            "shell_p",
+            float,
+            0.75,
+            low=0.0,
+            high=0.999,
+            description=(
+                "inner radius p of the sampling shell p <= |x_ball| <= 1 (paper: 0.5 < p < 1;"
+                " SPEC §3 default 0.75; 0 samples the whole ellipsoid, for ablations)"
+            ),
+        ),
+        Param(
+            "focal_floor",
+            float,
+            0.0,
+            low=0.0,
+            unit="m",
+            description="floor of the ellipse's focal distance c; 0 means the range (SPEC §3)",
+        ),
+        Param(
+            "dynamic",
+            bool,
+            True,
+            description="ellipse foci follow the parents of the newest nodes (false: static)",
+        ),
+        Param(
+            "attractor",
+            str,
+            "other_tree",
+            choices=("other_tree", "goal"),
+            description=(
+                "RGD attractor: the other tree's newest node (SPEC §3 default) or the literal"
+                " reading (T_a toward the goal, T_b toward the start)"
+            ),
+        ),
+        Param(
+            "connect",
+            str,
+            "nearest",
+            choices=("nearest", "newest"),
+            description=(
+                "connection test: new node vs its nearest node of the other tree (default)"
+                " or newest-to-newest (Algorithm 1 line 29)"
+            ),
+        ),
+        Param(
+            "connect_distance",
+            float,
+            0.0,
+            low=0.0,
+            unit="m",
+            description="connection threshold d_conn; 0 means the steering range (SPEC §3)",
+        ),
+        Param(
+            "tree_b_ellipse",
+            str,
+            "static",
+            choices=("static", "dynamic"),
+            description="T_b samples the static (start, goal) ellipse (line 20) or the dynamic one",
+        ),
+        Param(
+            "tree_b_nearest",
+            str,
+            "x_new",
+            choices=("x_new", "sample"),
+            description="T_b extends from its node nearest to x_new (line 19) or to its sample",
+        ),
+        Param(
+            "anytime",
+            bool,
+            False,
+            description="keep growing after the first connection and return the cheapest",
+        ),
+    )
+
+    def __init__(self, si: ob.SpaceInformation, name: str | None = None, **params) -> None:
+        super().__init__(si, name, **params)
+        self._ta: Tree | None = None
+        self._tb: Tree | None = None
+        self._connections: list[tuple[int, int]] = []
+
+    def _clear(self) -> None:
+        self._ta = None
+        self._tb = None
+        self._connections = []
+
+    # ------------------------------------------------------------------ pieces
+
+    def _sample(self, ell: Ellipsoid, shell: BallShellSource) -> list[float] | None:
+        """An in-bounds ellipsoid sample, or None after too many redraws (counted)."""
+        eff = self._effort
+        for _ in range(_MAX_REDRAWS):
+            eff.samples += 1
+            x = ell.map(shell.next())
+            if self.in_bounds(x):
+                return x
+            eff.samples_rejected_bounds += 1
+        return None
+
+    def _try_connect(self, p_tree: Tree, i: int, q_tree: Tree, j: int, d: float) -> bool:
+        """Record a connection of ``p_tree[i]`` with ``q_tree[j]`` if valid and close enough."""
+        if d > self._d_conn:
+            return False
+        if not self.motion(p_tree.X[i].tolist(), q_tree.X[j].tolist()):
+            return False
+        pair = (i, j) if p_tree is self._ta else (j, i)
+        self._connections.append(pair)
+        return True
+
+    def _best_connection(self) -> tuple[int, int, float]:
+        ta, tb = self._ta, self._tb
+        pairs = np.array(self._connections, dtype=np.int64)
+        ia, ib = pairs[:, 0], pairs[:, 1]
+        cost = ta.cost[ia] + np.linalg.norm(ta.X[ia] - tb.X[ib], axis=1) + tb.cost[ib]
+        k = int(np.argmin(cost))
+        return int(ia[k]), int(ib[k]), float(cost[k])
+
+    # ------------------------------------------------------------------ solve
+
+    def _solve(self, ptc: ob.PlannerTerminationCondition):
+        self._begin()
+        start, goal = self._start_goal(self.dim)
+        if start is None:
+            return ob.PlannerStatus.INVALID_START
+        if goal is None:
+            return ob.PlannerStatus.INVALID_GOAL
+        ta = Tree(start)
+        tb = Tree(goal)
+        self._ta, self._tb = ta, tb
+        self._connections = []
+        if self.goal_satisfied(start):
+            self._record_cost(0.0)
+            self._add_solution(np.array([start]))
+            return ob.PlannerStatus.EXACT_SOLUTION
+        eta = self._eta
+        self._d_conn = self.param("connect_distance") or eta
+        k_e = self.param("k_e")
+        c_floor = self.param("focal_floor") or eta
+        shell = BallShellSource(self.rng, self.dim, self.param("shell_p"))
+        static = Ellipsoid(start, goal, k_e, c_floor)
+        dynamic = self.param("dynamic")
+        to_other = self.param("attractor") == "other_tree"
+        nearest_conn = self.param("connect") == "nearest"
+        b_dynamic = self.param("tree_b_ellipse") == "dynamic"
+        b_from_x_new = self.param("tree_b_nearest") == "x_new"
+        anytime = self.param("anytime")
+        eff = self._effort
+        ell_key = None
+        ell = static
+        while not ptc():
+            eff.iterations += 1
+            if anytime and self._connections:  # rewiring may have lowered a connection's cost
+                self._record_cost(self._best_connection()[2])
+            # 1. the sampling ellipsoid: dynamic once both trees have an inserted node
+            if dynamic and ta.newest >= 0 and tb.newest >= 0:
+                key = (int(ta.parent[ta.newest]), int(tb.parent[tb.newest]))
+                if key != ell_key:
+                    ell = Ellipsoid(ta.X[key[0]], tb.X[key[1]], k_e, c_floor)
+                    ell_key = key
+            else:
+                ell = static
+            x = self._sample(ell, shell)
+            if x is None:
+                continue
+            # 2. RGD toward the attractor
+            if to_other:
+                att = tb.X[tb.newest if tb.newest >= 0 else 0].tolist()
+            else:
+                att = goal
+            x = self.descend(x, att)
+            if not self.valid(x):
+                eff.samples_rejected_collision += 1
+                continue
+            # 3. T_a step
+            a_new = self.extend(ta, x, valid_target=True)
+            if a_new < 0:
+                continue
+            x_new = ta.X[a_new].tolist()
+            near_b = tb.nearest(x_new)
+            if nearest_conn and self._try_connect(ta, a_new, tb, near_b[0], near_b[1]):
+                if self._connected(anytime):
+                    break
+            # 5. T_b step
+            xb = self._sample(ell if b_dynamic else static, shell)
+            if xb is None:
+                continue
+            att_b = x_new if to_other else start
+            xb = self.descend(xb, att_b)
+            if not self.valid(xb):
+                eff.samples_rejected_collision += 1
+                continue
+            b_new = self.extend(tb, xb, nearest=near_b if b_from_x_new else None, valid_target=True)
+            if b_new < 0:
+                continue
+            xb_new = tb.X[b_new].tolist()
+            if nearest_conn:
+                i, d = ta.nearest(xb_new)
+                hit = self._try_connect(tb, b_new, ta, i, d)
+            else:
+                hit = self._try_connect(ta, a_new, tb, b_new, math.dist(x_new, xb_new))
+            if hit and self._connected(anytime):
+                break
+        if not self._connections:
+            return ob.PlannerStatus.TIMEOUT
+        ia, ib, _ = self._best_connection()
+        pts = np.vstack([self.path_points(ta, ia), self.path_points(tb, ib)[::-1]])
+        self._add_solution(pts)
+        return ob.PlannerStatus.EXACT_SOLUTION
+
+    def _connected(self, anytime: bool) -> bool:
+        """Record progress after a new connection; True if the solve should stop."""
+        self._record_cost(self._best_connection()[2])
+        return not anytime
+
+    # ------------------------------------------------------------------ results
+
+    def _stats(self) -> dict[str, int | float]:
+        na = 0 if self._ta is None else self._ta.n
+        nb = 0 if self._tb is None else self._tb.n
+        out: dict[str, int | float] = {
+            "nodes_a": na,
+            "nodes_b": nb,
+            "graph_states": na + nb,
+            "graph_motions": max(na - 1, 0) + max(nb - 1, 0) + len(self._connections),
+            "connections": len(self._connections),
+        }
+        if self._solution is not None:
+            out["solution_length"] = polyline_length(self._solution)
+        return out
+
+    def trees(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        return [t.arrays() for t in (self._ta, self._tb) if t is not None]
+
+
+register(
+    "BDIPRRTstar",
+    BDIPRRTstar,
+    description="BDIP-RRT*: bidirectional dynamic informed P-RRT* (Python, paper §3.1, SPEC §3)",
+)

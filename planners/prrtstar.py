@@ -1,0 +1,136 @@
+"""P-RRT*: RRT* with Randomized Gradient Descent sampling (Qureshi & Ayaz 2016; SPEC §2).
+
+Each iteration draws a uniform sample in the bounds (the goal itself with probability
+``goal_bias``), moves it toward the goal by RGD (:mod:`.rgd`), rejects it if it is in
+collision (paper §4: samples closer than the inflation are excluded), then extends the
+single start-rooted tree by the RRT* step (:mod:`.star`).
+
+Decisions where the sources are silent (see also SPEC §2):
+
+- Stops at the first node inside the goal region, as the paper measures it; with
+  ``anytime`` it keeps optimising until the termination condition and returns the best
+  goal node. Progress rows are written at every improvement.
+- ``goal_bias`` 0.05 is OMPL RRTstar's default (the paper gives none).
+- On timeout without an exact solution, the node nearest to the goal gives an
+  approximate solution (as OMPL's RRTstar does); the status is then
+  ``APPROXIMATE_SOLUTION``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from ompl import base as ob
+
+from .base import Param
+from .registry import register
+from .sampling import BoxSource
+from .star import STAR_PARAMS, StarPlanner, polyline_length
+from .tree import Tree
+
+__all__ = ["PRRTstar"]
+
+
+class PRRTstar(StarPlanner):
+    """P-RRT* (Qureshi & Ayaz, "Potential functions based sampling heuristic for optimal
+    path planning", Autonomous Robots 2016), as an OMPL planner. See the module docstring.
+    """
+
+    NAME = "PRRTstar"
+    PARAMS = (
+        *STAR_PARAMS,
+        Param(
+            "goal_bias",
+            float,
+            0.05,
+            low=0.0,
+            high=1.0,
+            description="probability of sampling the goal (OMPL RRTstar's default)",
+        ),
+        Param(
+            "anytime",
+            bool,
+            False,
+            description="keep optimising after the first solution until the time limit",
+        ),
+    )
+
+    def __init__(self, si: ob.SpaceInformation, name: str | None = None, **params) -> None:
+        super().__init__(si, name, **params)
+        self._tree: Tree | None = None
+
+    def _clear(self) -> None:
+        self._tree = None
+
+    def _solve(self, ptc: ob.PlannerTerminationCondition):
+        self._begin()
+        start, goal = self._start_goal(self.dim)
+        if start is None:
+            return ob.PlannerStatus.INVALID_START
+        if goal is None:
+            return ob.PlannerStatus.INVALID_GOAL
+        tree = Tree(start)
+        self._tree = tree
+        eff = self._effort
+        if self.goal_satisfied(start):
+            pts = np.array([start])
+            self._record_cost(0.0)
+            self._add_solution(pts)
+            return ob.PlannerStatus.EXACT_SOLUTION
+        box = BoxSource(self.rng, self.low, self.high)
+        goal_bias = self.param("goal_bias")
+        anytime = self.param("anytime")
+        goal_nodes: list[int] = []
+        best = -1
+        while not ptc():
+            eff.iterations += 1
+            eff.samples += 1
+            x = list(goal) if goal_bias > 0.0 and box.uniform01() < goal_bias else box.next()
+            x = self.descend(x, goal)
+            if not self.valid(x):
+                eff.samples_rejected_collision += 1
+                continue
+            new = self.extend(tree, x, valid_target=True)
+            if new < 0:
+                continue
+            if self.goal_satisfied(tree.X[new]):
+                goal_nodes.append(new)
+                if not anytime:
+                    best = new
+                    self._record_cost(float(tree.cost[new]))
+                    break
+            if goal_nodes:
+                costs = tree.cost[goal_nodes]
+                k = int(np.argmin(costs))
+                best = goal_nodes[k]
+                self._record_cost(float(costs[k]))
+        if best >= 0:
+            pts = self.path_points(tree, best)
+            self._add_solution(pts)
+            return ob.PlannerStatus.EXACT_SOLUTION
+        # approximate solution: the node closest to the goal (as OMPL's RRTstar)
+        d = np.linalg.norm(tree.X[: tree.n] - np.asarray(goal), axis=1)
+        i = int(np.argmin(d))
+        if i > 0:
+            pts = self.path_points(tree, i)
+            self._add_solution(pts, approximate=True, diff=self.goal_distance(pts[-1]))
+            return ob.PlannerStatus.APPROXIMATE_SOLUTION
+        return ob.PlannerStatus.TIMEOUT
+
+    def _stats(self) -> dict[str, int | float]:
+        tree = self._tree
+        n = 0 if tree is None else tree.n
+        out: dict[str, int | float] = {
+            "nodes_a": n,
+            "nodes_b": 0,
+            "graph_states": n,
+            "graph_motions": max(n - 1, 0),
+        }
+        if self._solution is not None:
+            out["solution_length"] = polyline_length(self._solution)
+        return out
+
+    def trees(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        return [] if self._tree is None else [self._tree.arrays()]
+
+
+register("PRRTstar", PRRTstar, description="P-RRT*: RRT* with RGD sampling (Python, SPEC §2)")

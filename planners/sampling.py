@@ -1,0 +1,153 @@
+"""Sampling: uniform in a box, and uniform (by volume) in an ellipsoid or its outer shell.
+
+The ellipsoid is the prolate hyperspheroid of Informed RRT* (Gammell et al. 2014), as
+BDIP-RRT* builds it (paper §3.1.1, SPEC §3): foci ``f1``, ``f2``, ``c = |f2 - f1|``
+(floored at ``c_min``), transverse semi-axis ``k_e c / 2``, conjugate semi-axes
+``sqrt(k_e^2 - 1) c / 2``, and ``x = C L x_ball + (f1 + f2) / 2`` with ``C`` the rotation
+taking ``e1`` onto ``(f2 - f1) / c``.
+
+The *shell* is the paper's probability adjustment: ``x_ball`` uniform by volume in
+``p <= |x| <= 1`` (``0.5 < p < 1``; SPEC §3 reads the paper's bound as ``p``, not
+``p^2``). Its image under the affine map is uniform by volume in the ellipsoid minus the
+concentric inner ellipsoid scaled by ``p``.
+
+Random numbers come from a ``numpy.random.Generator`` in batches (one numpy call per
+``batch`` samples, then plain floats), so samples are reproducible for a seed and cheap.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = [
+    "BallShellSource",
+    "BoxSource",
+    "Ellipsoid",
+    "rotation_to",
+]
+
+_BATCH = 256
+
+
+def rotation_to(u: np.ndarray) -> np.ndarray:
+    """A rotation matrix ``C`` (``det C = +1``) with ``C e1 = u`` for a unit vector ``u``.
+
+    A Householder reflection maps ``e1`` onto ``u``; negating its second column makes it
+    a proper rotation without changing the first column.
+    """
+    u = np.asarray(u, dtype=float)
+    d = u.shape[0]
+    e1 = np.zeros(d)
+    e1[0] = 1.0
+    v = e1 - u
+    vv = float(v @ v)
+    if vv < 1e-24:
+        return np.eye(d)
+    H = np.eye(d) - (2.0 / vv) * np.outer(v, v)
+    if d > 1:
+        H[:, 1] = -H[:, 1]
+    else:  # pragma: no cover - 1-D: u = -e1
+        H = -H
+    return H
+
+
+class Ellipsoid:
+    """The sampling ellipsoid for foci ``f1``, ``f2`` (see the module docstring).
+
+    Parameters
+    ----------
+    f1, f2 : array_like, shape (dim,)
+    k_e : float
+        Ratio of the transverse diameter to the focal distance (> 1).
+    c_min : float
+        Floor of the focal distance, metres (keeps the ellipsoid from collapsing).
+    """
+
+    __slots__ = ("M", "axes", "center", "dim", "rows", "centre_list")
+
+    def __init__(self, f1, f2, k_e: float, c_min: float = 0.0) -> None:
+        f1 = np.asarray(f1, dtype=float)
+        f2 = np.asarray(f2, dtype=float)
+        axis = f2 - f1
+        c = float(np.linalg.norm(axis))
+        u = axis / c if c > 0.0 else np.eye(f1.shape[0])[0]
+        c = max(c, c_min)
+        a = 0.5 * k_e * c
+        b = 0.5 * math.sqrt(max(k_e * k_e - 1.0, 0.0)) * c
+        self.dim = f1.shape[0]
+        self.axes = np.array([a] + [b] * (self.dim - 1))
+        self.center = 0.5 * (f1 + f2)
+        self.M = rotation_to(u) * self.axes[None, :]  # C @ diag(axes)
+        self.rows = self.M.tolist()
+        self.centre_list = self.center.tolist()
+
+    def map(self, xb) -> list[float]:
+        """The point ``C L xb + centre`` for a unit-ball point ``xb`` (plain floats)."""
+        c = self.centre_list
+        return [
+            ci + sum(m * x for m, x in zip(row, xb, strict=True))
+            for ci, row in zip(c, self.rows, strict=True)
+        ]
+
+    def to_ball(self, x: np.ndarray) -> np.ndarray:
+        """Inverse map: unit-ball coordinates of points ``x`` (n, dim)."""
+        # M = C diag(axes) with C orthogonal: M^-1 = diag(1/axes) C^T
+        C = self.M / self.axes[None, :]
+        return ((np.asarray(x, dtype=float) - self.center) @ C) / self.axes[None, :]
+
+
+class BallShellSource:
+    """Points uniform by volume in ``p_inner <= |x| <= 1`` of the unit ``dim``-ball.
+
+    ``p_inner = 0`` gives the whole ball. Radius: ``(p^d + U (1 - p^d))^(1/d)``;
+    direction: a normalised standard normal vector.
+    """
+
+    def __init__(self, rng: np.random.Generator, dim: int, p_inner: float, batch: int = _BATCH):
+        if not 0.0 <= p_inner < 1.0:
+            raise ValueError(f"p_inner: must be in [0, 1), got {p_inner}")
+        self.rng = rng
+        self.dim = dim
+        self.p_inner = float(p_inner)
+        self.batch = int(batch)
+        self._buf: list[list[float]] = []
+
+    def _refill(self) -> None:
+        d = self.dim
+        g = self.rng.standard_normal((self.batch, d))
+        g /= np.linalg.norm(g, axis=1, keepdims=True)
+        pd = self.p_inner**d
+        r = (pd + self.rng.random(self.batch) * (1.0 - pd)) ** (1.0 / d)
+        self._buf = (g * r[:, None]).tolist()
+        self._buf.reverse()
+
+    def next(self) -> list[float]:
+        if not self._buf:
+            self._refill()
+        return self._buf.pop()
+
+
+class BoxSource:
+    """Points uniform in the box ``[low, high]``, plus uniform scalars in [0, 1)."""
+
+    def __init__(self, rng: np.random.Generator, low, high, batch: int = _BATCH) -> None:
+        self.rng = rng
+        self.low = np.asarray(low, dtype=float)
+        self.span = np.asarray(high, dtype=float) - self.low
+        self.batch = int(batch)
+        self._buf: list[list[float]] = []
+        self._u: list[float] = []
+
+    def next(self) -> list[float]:
+        if not self._buf:
+            x = self.low + self.rng.random((self.batch, self.low.shape[0])) * self.span
+            self._buf = x.tolist()
+            self._buf.reverse()
+        return self._buf.pop()
+
+    def uniform01(self) -> float:
+        if not self._u:
+            self._u = self.rng.random(self.batch).tolist()
+        return self._u.pop()

@@ -1,0 +1,247 @@
+"""Shared RRT* machinery of P-RRT* and BDIP-RRT*: parameters, RGD, steer and the star extend.
+
+The extend step is RRT*'s (Karaman & Frazzoli 2011) as P-RRT* and Algorithm 1 use it:
+Nearest, Steer (step ``range``), Near (shrinking ball), ListSort (near nodes by
+cost-to-come plus edge length), ChooseBestParent (the first of the sorted list with a
+collision-free edge), Insert, Rewire (a near node is re-parented to the new node when
+that lowers its cost-to-come and the edge is collision-free).
+
+Near radius (SPEC §2): ``min(gamma (log n / n)^(1/d), 2 range)`` with ``n`` the tree size
+plus one and OMPL RRTstar's ``gamma = rewire_factor (2 (1 + 1/d))^(1/d)
+(mu(X) / zeta_d)^(1/d)`` (``mu`` the space measure, ``zeta_d`` the unit-ball volume).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from .base import Param, PythonPlanner
+from .rgd import rgd
+from .tree import Tree
+
+__all__ = ["STAR_PARAMS", "StarPlanner", "polyline_length", "steer"]
+
+#: Relative slack (m) below which a rewire is not considered an improvement.
+_REWIRE_EPS_M = 1e-9
+
+STAR_PARAMS = (
+    Param(
+        "range",
+        float,
+        3.0,
+        low=0.0,
+        low_open=True,
+        unit="m",
+        description="steering step eta (paper §4: 3 m)",
+    ),
+    Param(
+        "rgd_step",
+        float,
+        0.3,
+        low=0.0,
+        low_open=True,
+        unit="m",
+        description="RGD step lambda (SPEC §2)",
+    ),
+    Param(
+        "rgd_max_steps",
+        int,
+        20,
+        low=0,
+        description="RGD iterations k (SPEC §2); 0 disables RGD",
+    ),
+    Param(
+        "rgd_d_obs",
+        float,
+        0.5,
+        low=0.0,
+        unit="m",
+        description="RGD stops when the clearance is at most d_obs* (SPEC §2)",
+    ),
+    Param(
+        "rgd_k_rep",
+        float,
+        0.0,
+        low=0.0,
+        unit="m^3",
+        description="RGD repulsion gain k_rep; 0 = no repulsion (SPEC §2 default)",
+    ),
+    Param(
+        "rgd_d0",
+        float,
+        2.0,
+        low=0.0,
+        unit="m",
+        description="RGD repulsion influence distance d0 (used when rgd_k_rep > 0)",
+    ),
+    Param(
+        "rewire_factor",
+        float,
+        1.1,
+        low=0.0,
+        low_open=True,
+        description="multiplier of the RRT* ball constant gamma (OMPL RRTstar's default 1.1)",
+    ),
+)
+
+
+def steer(p: Sequence[float], q: Sequence[float], eta: float) -> tuple[list[float], float]:
+    """``q`` if within ``eta`` of ``p``, else the point ``eta`` from ``p`` toward ``q``.
+
+    Returns the point and its distance from ``p``.
+    """
+    diff = [b - a for a, b in zip(p, q, strict=True)]
+    d = math.sqrt(sum(v * v for v in diff))
+    if d <= eta:
+        return [float(v) for v in q], d
+    s = eta / d
+    return [a + s * v for a, v in zip(p, diff, strict=True)], eta
+
+
+class StarPlanner(PythonPlanner):
+    """Base of the RRT*-style planners: parameters, RGD and the extend step."""
+
+    PARAMS = STAR_PARAMS
+
+    def _begin(self) -> bool:
+        """Per-solve preparation; False if start or goal is missing (status set)."""
+        si = self.getSpaceInformation()
+        self.dim, self.low, self.high = self._space_info()
+        self._low_l = self.low.tolist()
+        self._high_l = self.high.tolist()
+        self.valid, self.motion, self.clearance = self._bind()
+        d = self.dim
+        zeta = math.pi ** (d / 2.0) / math.gamma(d / 2.0 + 1.0)
+        mu = si.getSpaceMeasure()
+        self._gamma = (
+            self.param("rewire_factor")
+            * (2.0 * (1.0 + 1.0 / d)) ** (1.0 / d)
+            * (mu / zeta) ** (1.0 / d)
+        )
+        self._eta = self.param("range")
+        goal = self.getProblemDefinition().getGoal()
+        self._goal = goal
+        self._goal_tol = float(goal.getThreshold()) if hasattr(goal, "getThreshold") else 0.0
+        self._goal_state = si.allocState()
+        return True
+
+    def near_radius(self, n: int) -> float:
+        """RRT* ball radius for a tree of ``n`` nodes (SPEC §2)."""
+        card = n + 1
+        r = self._gamma * (math.log(card) / card) ** (1.0 / self.dim)
+        return min(r, 2.0 * self._eta)
+
+    def goal_satisfied(self, p: Sequence[float]) -> bool:
+        """The problem's goal test (``Goal.isSatisfied``) at ``p``."""
+        s = self._goal_state
+        for i in range(self.dim):
+            s[i] = p[i]
+        return bool(self._goal.isSatisfied(s))
+
+    def goal_distance(self, p: Sequence[float]) -> float:
+        """The goal's distance measure at ``p`` (``isSatisfiedWithDistance``)."""
+        s = self._goal_state
+        for i in range(self.dim):
+            s[i] = p[i]
+        return float(self._goal.isSatisfiedWithDistance(s)[1])
+
+    def descend(self, z: Sequence[float], attractor: Sequence[float]) -> list[float]:
+        """RGD of ``z`` toward ``attractor`` with this planner's parameters (counted)."""
+        k = self.param("rgd_max_steps")
+        if k == 0:
+            return list(z)
+        z, steps, _ = rgd(
+            z,
+            attractor,
+            self.clearance,
+            step=self.param("rgd_step"),
+            max_steps=k,
+            d_obs=self.param("rgd_d_obs"),
+            stop_radius=self._goal_tol,
+            k_rep=self.param("rgd_k_rep"),
+            d0=self.param("rgd_d0"),
+            low=self._low_l,
+            high=self._high_l,
+        )
+        self._effort.rgd_steps += steps
+        return z
+
+    def in_bounds(self, p: Sequence[float]) -> bool:
+        return all(lo <= v <= hi for v, lo, hi in zip(p, self._low_l, self._high_l, strict=True))
+
+    def extend(
+        self,
+        tree: Tree,
+        target: Sequence[float],
+        nearest: tuple[int, float] | None = None,
+        valid_target: bool = False,
+    ) -> int:
+        """One RRT* extension of ``tree`` toward ``target``; the new index or -1.
+
+        As OMPL's RRTstar: the steered state is accepted only if the motion from the
+        node it was steered from is valid (one segment check decides a failure); the
+        near set is then tried in order of cost-to-come plus edge length until a valid
+        edge is found (the steering edge is known valid), and the validity results are
+        reused by the rewire (edges are symmetric).
+
+        Parameters
+        ----------
+        nearest : (index, distance), optional
+            Node to steer from (default: the node nearest to ``target``).
+        valid_target : bool
+            Unused by the check order (kept for callers that validated ``target``).
+        """
+        if nearest is None:
+            nearest = tree.nearest(target)
+        i_near = nearest[0]
+        X = tree.X
+        motion = self.motion
+        x_new, d_near = steer(X[i_near].tolist(), target, self._eta)
+        if d_near <= 0.0 or not motion(X[i_near].tolist(), x_new):
+            return -1
+        idx, dist = tree.near(x_new, self.near_radius(tree.n))
+        via = tree.cost[idx] + dist
+        c_new = float(tree.cost[i_near]) + d_near
+        parent = i_near
+        checked: dict[int, bool] = {i_near: True}
+        for k in np.argsort(via, kind="stable").tolist():
+            if via[k] >= c_new:
+                break
+            j = int(idx[k])
+            if j == i_near:
+                continue
+            ok = motion(X[j].tolist(), x_new)
+            checked[j] = ok
+            if ok:
+                parent = j
+                c_new = float(via[k])
+                break
+        new = tree.add(x_new, parent, c_new)
+        # rewire: near nodes that get cheaper through the new node
+        for k in np.flatnonzero(c_new + dist < tree.cost[idx] - _REWIRE_EPS_M).tolist():
+            j = int(idx[k])
+            if j == parent:
+                continue
+            c_j = c_new + float(dist[k])
+            if c_j >= tree.cost[j] - _REWIRE_EPS_M:
+                continue
+            ok = checked.get(j)
+            if ok is None:
+                ok = motion(x_new, X[j].tolist())
+            if ok:
+                tree.rewire(j, new, c_j)
+        return new
+
+    def path_points(self, tree: Tree, i: int) -> np.ndarray:
+        """Coordinates from the root of ``tree`` to node ``i``, ``(n, dim)``."""
+        return tree.X[tree.path_to_root(i)[::-1]].copy()
+
+
+def polyline_length(points: np.ndarray) -> float:
+    """Length of a polyline ``(n, dim)``, metres."""
+    if len(points) < 2:
+        return 0.0
+    return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
