@@ -88,3 +88,40 @@ def corner():
     world = _corner_world()
     cps, path = _corner_control_points()
     return world, _env_from_world(world), CORNER_PATH.copy(), cps, path
+
+
+@pytest.fixture(scope="session")
+def planned_dense250(tmp_path_factory):
+    """``(folder, path_dict)``: dense250 saved as world.json and an RRTConnect path.json.
+
+    Planned in a subprocess with a fixed planner seed: OMPL takes one seed per process
+    (``uavbench.planning.seed_ompl``), and other tests may seed this one.
+    """
+    import json
+    import subprocess
+    import sys
+
+    from uavbench.benchmark.world import default_world, save_world
+
+    d = tmp_path_factory.mktemp("dense250_plan")
+    save_world(default_world("dense250"), d / "world.json")
+    cmd = [
+        sys.executable,
+        "-m",
+        "uavbench",
+        "plan",
+        "--world",
+        str(d / "world.json"),
+        "--planner",
+        "RRTConnect",
+        "--time",
+        "1",
+        "--planner-seed",
+        "5",
+        "--out",
+        str(d / "path.json"),
+    ]
+    subprocess.run(cmd, check=True, capture_output=True, timeout=120)
+    data = json.loads((d / "path.json").read_text())
+    assert data["solved"]
+    return d, data

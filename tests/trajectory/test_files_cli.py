@@ -89,18 +89,9 @@ def test_load_refuses_a_file_without_trajectory():
         )
 
 
-@pytest.fixture(scope="module")
-def planned(tmp_path_factory):
-    from uavbench.benchmark.world import default_world, save_world
-    from uavbench.planning import plan_once
-
-    d = tmp_path_factory.mktemp("plan")
-    world = default_world("dense250")
-    save_world(world, d / "world.json")
-    res = plan_once(world, "RRTConnect", 1.0, planner_seed=5)
-    assert res.solved
-    (d / "path.json").write_text(json.dumps(res.to_dict()))
-    return d
+@pytest.fixture
+def planned(planned_dense250):
+    return planned_dense250[0]
 
 
 def test_cli_writes_json_csv_and_plot(planned, tmp_path):

@@ -104,14 +104,12 @@ def test_status_infeasible_dynamics_and_feasible(dense250):
     assert validate(traj, env, weak).status is TrajectoryStatus.INFEASIBLE_DYNAMICS
 
 
-def test_generate_on_a_planned_dense250_path(dense250, env_from_world):
+def test_generate_on_a_planned_dense250_path(dense250, env_from_world, planned_dense250):
     from uavbench.benchmark.collision import ExactChecker
-    from uavbench.planning import plan_once
 
-    res = plan_once(dense250, "RRTConnect", 1.0, planner_seed=3)
-    assert res.solved
+    _, data = planned_dense250
     env = env_from_world(dense250)
-    out = generate_trajectory(res.waypoints, env, TrajectoryConfig(timing_mode="trapezoid"))
+    out = generate_trajectory(data["waypoints"], env, TrajectoryConfig(timing_mode="trapezoid"))
     assert out.status in (TrajectoryStatus.FEASIBLE, TrajectoryStatus.INFEASIBLE_DYNAMICS)
     # whatever the status, a trajectory with clearance reported is collision-free when the
     # certified bound says so, checked on dense samples with the exact checker
