@@ -120,13 +120,32 @@ class GeometricController:
         r = _rot(sf, cf, st, ct, sp, cp)
         thrust = m * (ua[0] * r[0][2] + ua[1] * r[1][2] + ua[2] * r[2][2])
 
-        # E = Rᵀ R_d; e_R = ½ vee(R_dᵀ R - Rᵀ R_d) = ½ vee(Eᵀ - E)
-        e = [[sum(r[k][i] * rd[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
-        er = (0.5 * (e[1][2] - e[2][1]), 0.5 * (e[2][0] - e[0][2]), 0.5 * (e[0][1] - e[1][0]))
-        # body rates Ω = W Θ̇; e_Ω = Ω - E Ω_d with E = Rᵀ R_d
+        # E = Rᵀ R_d (columns of R dotted with columns of R_d); e_R = ½ vee(Eᵀ - E)
+        (ra, rb, rc), (rd_, re, rf), (rg, rh, ri) = r
+        (da, db, dc), (dd, de, df), (dg, dh, di) = rd
+        e00, e01, e02 = (
+            ra * da + rd_ * dd + rg * dg,
+            ra * db + rd_ * de + rg * dh,
+            ra * dc + rd_ * df + rg * di,
+        )
+        e10, e11, e12 = (
+            rb * da + re * dd + rh * dg,
+            rb * db + re * de + rh * dh,
+            rb * dc + re * df + rh * di,
+        )
+        e20, e21, e22 = (
+            rc * da + rf * dd + ri * dg,
+            rc * db + rf * de + ri * dh,
+            rc * dc + rf * df + ri * di,
+        )
+        er = (0.5 * (e12 - e21), 0.5 * (e20 - e02), 0.5 * (e01 - e10))
+        # body rates Ω = W Θ̇; e_Ω = Ω - E Ω_d
         w = (dphi - st * dpsi, cf * dtheta + sf * ct * dpsi, -sf * dtheta + cf * ct * dpsi)
-        ewd = [e[j][0] * wd[0] + e[j][1] * wd[1] + e[j][2] * wd[2] for j in range(3)]
-        eo = (w[0] - ewd[0], w[1] - ewd[1], w[2] - ewd[2])
+        eo = (
+            w[0] - (e00 * wd[0] + e01 * wd[1] + e02 * wd[2]),
+            w[1] - (e10 * wd[0] + e11 * wd[1] + e12 * wd[2]),
+            w[2] - (e20 * wd[0] + e21 * wd[1] + e22 * wd[2]),
+        )
         kr, ko = gn.k_rot, gn.k_omega
         iw = (i1 * w[0], i2 * w[1], i3 * w[2])
         mb = (

@@ -183,6 +183,8 @@ class PrescribedTimeController:
     name: str = "prescribed"
     feedforward: str = "measured"
     _scale: PrescribedTimeScale = field(init=False, repr=False, compare=False)
+    _gains_before: tuple = field(init=False, repr=False, compare=False)
+    _gains_after: tuple = field(init=False, repr=False, compare=False)
 
     FEEDFORWARD = ("measured", "model")
 
@@ -191,7 +193,17 @@ class PrescribedTimeController:
             raise ValueError(
                 f"feedforward must be one of {self.FEEDFORWARD}, got {self.feedforward!r}"
             )
-        object.__setattr__(self, "_scale", self.gains.time_scale)
+        scale = self.gains.time_scale
+        object.__setattr__(self, "_scale", scale)
+        # outside [t0, t0 + T) κ is constant: its gains are computed once
+        gn = self.gains
+        for attr, kap in (
+            ("_gains_before", [1.0, 0.0, 0.0, 0.0, 0.0]),
+            ("_gains_after", [scale.kappa_max, 0.0, 0.0, 0.0, 0.0]),
+        ):
+            pos = gain_schedule(kap, gn.rho1, gn.rho1p)
+            att = gain_schedule(kap[:3], gn.rho2, gn.rho2a)
+            object.__setattr__(self, attr, (pos, att))
 
     @property
     def settle_window_s(self) -> tuple[float, float]:
@@ -206,9 +218,17 @@ class PrescribedTimeController:
         i1, i2, i3 = p.inertia_kgm2
         r0, r1, r2, r3, r4 = reference[0], reference[1], reference[2], reference[3], reference[4]
         x = state
-        kap = self._scale.kappa(t, 4)
-        (a, ad, add), (b, bd, bdd) = gain_schedule(kap, gn.rho1, gn.rho1p)
-        (aa,), (ba,) = gain_schedule(kap[:3], gn.rho2, gn.rho2a)
+        s = t - gn.t0_s
+        if s >= gn.T_s:
+            (a, ad, add), (b, bd, bdd) = self._gains_after[0]
+            (aa,), (ba,) = self._gains_after[1]
+        elif s < 0.0:
+            (a, ad, add), (b, bd, bdd) = self._gains_before[0]
+            (aa,), (ba,) = self._gains_before[1]
+        else:
+            kap = self._scale.kappa(t, 4)
+            (a, ad, add), (b, bd, bdd) = gain_schedule(kap, gn.rho1, gn.rho1p)
+            (aa,), (ba,) = gain_schedule(kap[:3], gn.rho2, gn.rho2a)
 
         # position law: u_a = u/m = g z_I + Ẍ_d + a e + b ė
         e = (x[0] - r0[0], x[1] - r0[1], x[2] - r0[2])

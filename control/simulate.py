@@ -332,7 +332,6 @@ def simulate(
     tilt = DIVERGENCE_TILT_RAD
     emax2 = DIVERGENCE_POSITION_ERROR_M**2
     hh, h6 = 0.5 * h, h / 6.0
-    rng12 = range(12)
 
     states, cmds, atts, sats = [], [], [], []
     status, message = TrackingStatus.COMPLETED, ""
@@ -368,10 +367,13 @@ def simulate(
             ub = ctrl + dist[2 * k + 1]
             uc = ctrl + dist[2 * k + 2]
         k1 = _rhs(x, ua, pk)
-        k2 = _rhs([x[i] + hh * k1[i] for i in rng12], ub, pk)
-        k3 = _rhs([x[i] + hh * k2[i] for i in rng12], ub, pk)
-        k4 = _rhs([x[i] + h * k3[i] for i in rng12], uc, pk)
-        x = [x[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]) for i in rng12]
+        k2 = _rhs([a + hh * b for a, b in zip(x, k1, strict=True)], ub, pk)
+        k3 = _rhs([a + hh * b for a, b in zip(x, k2, strict=True)], ub, pk)
+        k4 = _rhs([a + h * b for a, b in zip(x, k3, strict=True)], uc, pk)
+        x = [
+            a + h6 * (b1 + 2.0 * (b2 + b3) + b4)
+            for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4, strict=True)
+        ]
         r = flat[k + 1][0]
         dx, dy, dz = x[0] - r[0], x[1] - r[1], x[2] - r[2]
         err2 = dx * dx + dy * dy + dz * dz

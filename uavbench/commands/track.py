@@ -1,0 +1,107 @@
+"""``uavbench track``: fly a trajectory with a quadrotor controller and report the tracking."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+from pathlib import Path
+
+from ..errors import InputError, input_phase
+from ._common import positive_float, write_json
+
+HELP = "track a traj.json with the prescribed-time or baseline controller (paper §4, Fig. 13)"
+
+#: accepted --rate range, Hz: below, RK4 and the 40 rad/s loops are not resolved; above, the
+#: run is needlessly long
+RATE_RANGE_HZ = (100.0, 100_000.0)
+#: largest number of steps a run may take
+MAX_STEPS = 20_000_000
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    from ..control.registry import known_controllers
+
+    p.add_argument("--trajectory", required=True, metavar="FILE", help="traj.json to track")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument(
+        "--controller",
+        choices=known_controllers(),
+        default="prescribed",
+        help="controller (default prescribed)",
+    )
+    p.add_argument(
+        "--disturbance",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="paper §4 disturbances from t = 10 s (default on)",
+    )
+    p.add_argument(
+        "--duration",
+        type=positive_float,
+        metavar="S",
+        help="simulated time, s (default: the trajectory's duration)",
+    )
+    p.add_argument(
+        "--rate", type=positive_float, default=1000.0, metavar="HZ", help="control rate (1000)"
+    )
+
+
+def _check_out_dir(path: str) -> Path:
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out}: exists and is not a directory")
+    probe = out
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir() or not os.access(probe, os.W_OK):
+        raise InputError(f"--out {out}: {probe} is not a writable directory")
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..control.disturbance import PaperDisturbance
+    from ..control.plotting import plot_tracking
+    from ..control.reference import load_reference
+    from ..control.registry import make_controller
+    from ..control.simulate import TrackingStatus, simulate
+
+    with input_phase():
+        reference = load_reference(args.trajectory)
+        out = _check_out_dir(args.out)
+        lo, hi = RATE_RANGE_HZ
+        if not lo <= args.rate <= hi:
+            raise InputError(f"--rate {args.rate:g}: must be in [{lo:g}, {hi:g}] Hz")
+        duration = args.duration if args.duration is not None else reference.duration
+        if not math.isfinite(duration) or duration <= 0:
+            raise InputError(f"--duration {duration}: must be positive")
+        if duration * args.rate > MAX_STEPS:
+            raise InputError(
+                f"--duration {duration:g} s at --rate {args.rate:g} Hz exceeds {MAX_STEPS} steps"
+            )
+        controller = make_controller(args.controller)
+    disturbance = PaperDisturbance() if args.disturbance else None
+    result = simulate(
+        controller, reference, duration_s=duration, rate_hz=args.rate, disturbance=disturbance
+    )
+    out.mkdir(parents=True, exist_ok=True)
+    csv = out / "track.csv"
+    tmp = out / ".track.csv.tmp"
+    result.to_pandas().to_csv(tmp, index=False, float_format="%.9g")
+    os.replace(tmp, csv)
+    metrics = result.metrics()
+    metrics["trajectory"] = os.path.abspath(args.trajectory)
+    write_json(out / "metrics.json", metrics)
+    import matplotlib.pyplot as plt
+
+    fig = plot_tracking(result, out / "tracking.png")
+    plt.close(fig)
+    after = metrics["max_position_error_after_T_m"]
+    after_txt = f", max after T {after:.3g} m" if after is not None else ""
+    print(
+        f"{result.controller}: {metrics['status']}"
+        + (f" ({result.message})" if result.message else "")
+        + f", RMSE {metrics['rmse_position_m']:.3g} m{after_txt}, "
+        f"{metrics['steps']} steps in {metrics['wall_time_s']:.2f} s -> {out}"
+    )
+    return 0 if result.status is TrackingStatus.COMPLETED else 1
