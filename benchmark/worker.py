@@ -4,9 +4,10 @@
 ``ompl.tools.Benchmark`` with the planner wrapped in
 :class:`~uavbench.benchmark.instrument.InstrumentedPlanner`, injects our metrics and
 progress rows into the recorded experiment data (the route OMPL_NOTES verifies: post-run
-callbacks only see copies), and saves the OMPL log atomically. A fresh process per shard
-means OMPL's RNG can be seeded per shard (it takes one seed per process) and a segfault
-loses only this shard.
+callbacks only see copies), and saves the OMPL log atomically, with a side file
+``<log>.json`` holding the spec hash (for resume), per-run errors and every run's final
+path (exact solutions only). A fresh process per shard means OMPL's RNG can be seeded
+per shard (it takes one seed per process) and a segfault loses only this shard.
 
 Progress is reported to the parent on stdout as lines ``@@run <j>`` after each run.
 """
@@ -186,8 +187,12 @@ def run_shard(spec: dict[str, Any]) -> None:
         raise RuntimeError(f"OMPL could not write {tmp}")
     side = out.with_suffix(".json")
     side_tmp = side.with_name(side.name + ".tmp")
+    paths = [[list(map(float, p)) for p in r.points] if r.exact else None for r in records]
     side_tmp.write_text(
-        json.dumps({"spec_hash": spec["spec_hash"], "errors": errors, "runs": len(runs)}) + "\n"
+        json.dumps(
+            {"spec_hash": spec["spec_hash"], "errors": errors, "runs": len(runs), "paths": paths}
+        )
+        + "\n"
     )
     os.replace(side_tmp, side)
     os.replace(tmp, out)  # the log last: its presence marks the shard complete
