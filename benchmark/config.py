@@ -44,6 +44,7 @@ __all__ = [
     "ConfigError",
     "WorldSpec",
     "load_config",
+    "split_variant",
 ]
 
 #: The quick preset's planners (issue 7), also ``bench``'s default.
@@ -60,6 +61,28 @@ DEFAULT_PLANNERS = (
 
 class ConfigError(ValueError):
     """A malformed or inconsistent benchmark configuration (names the key)."""
+
+
+def split_variant(label: str) -> tuple[str, dict[str, str]]:
+    """``"BDIPRRTstar[k_e=1.1,shell_p=0.9]"`` → ``("BDIPRRTstar", {...})``.
+
+    A planner *variant* is a registry name with parameters in brackets; its label is its
+    name in the logs, so one experiment can hold several configurations of one planner
+    (ablations, sensitivity sweeps).
+    """
+    label = label.strip()
+    if not label.endswith("]") or "[" not in label:
+        if "[" in label or "]" in label:
+            raise ConfigError(f"planners: malformed variant {label!r} (expected Name[k=v,...])")
+        return label, {}
+    base, _, inner = label[:-1].partition("[")
+    params: dict[str, str] = {}
+    for item in inner.split(","):
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip() or not base.strip():
+            raise ConfigError(f"planners: malformed variant {label!r} (expected Name[k=v,...])")
+        params[key.strip()] = value.strip()
+    return base.strip(), params
 
 
 @dataclass(frozen=True)

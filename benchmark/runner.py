@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .config import BenchConfig, ConfigError, WorldSpec, load_worlds
+from .config import BenchConfig, ConfigError, WorldSpec, load_worlds, split_variant
 from .world import CylinderWorld, world_to_dict
 
 __all__ = ["ShardResult", "SweepResult", "run_sweep", "validate_sweep"]
@@ -133,18 +133,21 @@ def validate_sweep(cfg: BenchConfig) -> list[tuple[str, CylinderWorld, WorldSpec
 
     quiet_ompl("error")
     worlds = load_worlds(cfg)
-    for name in cfg.planners:
-        registry.resolve(name)
-    # parameters are validated by allocating each planner once on a small problem
-    if cfg.params:
+    variants = {name: split_variant(name) for name in cfg.planners}
+    for base, _ in variants.values():
+        registry.resolve(base)
+    # parameters are validated by allocating each configured planner once
+    configured = [n for n, (_, vp) in variants.items() if vp or cfg.params.get(n)]
+    if configured:
         problem = build_problem(worlds[0][1], goal_tolerance=cfg.goal_tolerance)
         try:
-            for name, params in cfg.params.items():
-                planner = registry.resolve(name).allocate(problem.si)
+            for name in configured:
+                base, vparams = variants[name]
+                planner = registry.resolve(base).allocate(problem.si)
                 try:
-                    registry.apply_params(planner, params)
+                    registry.apply_params(planner, {**vparams, **cfg.params.get(name, {})})
                 except ValueError as exc:
-                    raise ConfigError(f"params.{name}: {exc}") from None
+                    raise ConfigError(f"params of {name}: {exc}") from None
                 assert isinstance(planner, ob.Planner)
                 del planner
         finally:

@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from .collision import ExactChecker
+from .config import split_variant
 from .instrument import InstrumentedPlanner, RunRecord
 from .world import world_from_dict
 
@@ -98,10 +99,14 @@ def run_shard(spec: dict[str, Any]) -> None:
     world = world_from_dict(spec["world"], name=spec["experiment"])
     problem = build_problem(world, checker=spec["checker"], goal_tolerance=spec["goal_tolerance"])
     verifier = ExactChecker(world)  # independent counts: never pollutes the planner's effort
-    entry = registry.resolve(spec["planner"])
+    base, vparams = split_variant(spec["planner"])
+    entry = registry.resolve(base)
     inner = entry.allocate(problem.si)
-    if spec.get("params"):
-        registry.apply_params(inner, spec["params"])
+    params = {**vparams, **(spec.get("params") or {})}
+    if params:
+        registry.apply_params(inner, params)
+    if spec["planner"] != base:
+        inner.setName(spec["planner"])  # the variant's label is its name in the log
     wrapped = InstrumentedPlanner(problem.si, inner, problem.checker, world.dim)
     records: list[RunRecord] = []
     extra: list[dict[str, Any]] = []

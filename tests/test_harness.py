@@ -271,3 +271,33 @@ def test_config_file_and_overrides(tmp_path):
     assert load_config(j) == cfg
     with pytest.raises(ConfigError, match="params.BITstar"):
         load_config(p, planners=["RRTConnect"], params={"BITstar": {"x": 1}})
+
+
+def test_planner_variants(tmp_path):
+    from uavbench.benchmark.config import split_variant
+
+    assert split_variant("BDIPRRTstar[k_e=1.1, shell_p=0.9]") == (
+        "BDIPRRTstar",
+        {"k_e": "1.1", "shell_p": "0.9"},
+    )
+    assert split_variant("RRTConnect+greedy") == ("RRTConnect+greedy", {})
+    for bad in ("RRTstar[range]", "RRTstar[range=2", "[range=2]"):
+        with pytest.raises(ConfigError, match="malformed variant"):
+            split_variant(bad)
+    res = run_sweep(
+        load_config(
+            seeds=[0],
+            cylinders=100,
+            planners=["RRTstar[range=2]", "RRTstar[range=8]"],
+            runs=1,
+            time=0.2,
+            out=str(tmp_path / "v"),
+        ),
+        show_progress=False,
+    )
+    runs, _, _ = _db(res.db)
+    settings = dict(zip(runs["planner"], runs["settings"], strict=True))
+    assert "range = 2" in settings["geometric_RRTstar[range=2]"]
+    assert "range = 8" in settings["geometric_RRTstar[range=8]"]
+    proc = _bench(["--planners", "RRTstar[nosuch=1]", "--out", tmp_path / "o"], cwd=tmp_path)
+    assert proc.returncode == 2 and not (tmp_path / "o").exists()
