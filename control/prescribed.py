@@ -226,9 +226,11 @@ class PrescribedTimeController:
             (a, ad, add), (b, bd, bdd) = self._gains_before[0]
             (aa,), (ba,) = self._gains_before[1]
         else:
-            kap = self._scale.kappa(t, 4)
+            k0, k1, k2, k3, k4 = kap = self._scale.kappa(t, 4)
             (a, ad, add), (b, bd, bdd) = gain_schedule(kap, gn.rho1, gn.rho1p)
-            (aa,), (ba,) = gain_schedule(kap[:3], gn.rho2, gn.rho2a)
+            q0, w0 = k1 / k0, k2 / k0  # gain_schedule(kap[:3], ρ2, ρ2a), inlined
+            aa = -(gn.rho2 * k1 + gn.rho2 * gn.rho2a * k0 + gn.rho2a * q0 + w0)
+            ba = -(gn.rho2 * k0 + gn.rho2a + 2.0 * q0)
 
         # position law: u_a = u/m = g z_I + Ẍ_d + a e + b ė
         e = (x[0] - r0[0], x[1] - r0[1], x[2] - r0[2])

@@ -66,6 +66,16 @@ def _horner(coefs: list[float], y: float) -> float:
 def _mul(f: list[float], g: list[float]) -> list[float]:
     """Leibniz rule: derivatives of f·g from derivatives of f and g (same length)."""
     n = len(f)
+    if n == 5:  # the hot case, written out
+        f0, f1, f2, f3, f4 = f
+        g0, g1, g2, g3, g4 = g
+        return [
+            f0 * g0,
+            f0 * g1 + f1 * g0,
+            f0 * g2 + 2.0 * f1 * g1 + f2 * g0,
+            f0 * g3 + 3.0 * (f1 * g2 + f2 * g1) + f3 * g0,
+            f0 * g4 + 4.0 * (f1 * g3 + f3 * g1) + 6.0 * f2 * g2 + f4 * g0,
+        ]
     out = []
     for k in range(n):
         acc = 0.0
@@ -91,9 +101,14 @@ def _recip(f: list[float]) -> list[float]:
 
 
 def _ipow(f: list[float], n: int) -> list[float]:
-    out = f
-    for _ in range(n - 1):
-        out = _mul(out, f)
+    """Derivatives of f**n (n >= 1) by binary powering."""
+    out, base = None, f
+    while n:
+        if n & 1:
+            out = base if out is None else _mul(out, base)
+        n >>= 1
+        if n:
+            base = _mul(base, base)
     return out
 
 
@@ -217,6 +232,17 @@ def gain_schedule(kappa: list[float], rho: float, rho_p: float) -> tuple[list[fl
         Values and derivatives, as many as ``kappa`` allows (len(kappa) - 2).
     """
     m = len(kappa) - 2
+    if m == 3:  # the hot case, written out
+        k0, k1, k2, k3, k4 = kappa
+        r0 = 1.0 / k0
+        r1 = -k1 * r0 * r0
+        r2 = (2.0 * k1 * k1 - k0 * k2) * r0 * r0 * r0
+        q = (k1 * r0, k2 * r0 + k1 * r1, k3 * r0 + 2.0 * k2 * r1 + k1 * r2)
+        w = (k2 * r0, k3 * r0 + k2 * r1, k4 * r0 + 2.0 * k3 * r1 + k2 * r2)
+        rr = rho * rho_p
+        a = [-(rho * kappa[1 + j] + rr * kappa[j] + rho_p * q[j] + w[j]) for j in range(3)]
+        b = [-(rho * k0 + rho_p + 2.0 * q[0]), -(rho * k1 + 2.0 * q[1]), -(rho * k2 + 2.0 * q[2])]
+        return a, b
     r = _recip(kappa[:m])
     q = _mul(kappa[1 : m + 1], r)  # κ̇/κ
     w = _mul(kappa[2 : m + 2], r)  # κ̈/κ
