@@ -4,6 +4,7 @@ without the paper's disturbance, and the simulation wall time.
     python benchmarks/bench_control.py                      # smooth 60 s Lissajous reference
     python benchmarks/bench_control.py --trajectory traj.json
 
+"max pos after T" covers [t0 + T, disturbance start), to the end without disturbance.
 Wall times are CPU-bound single-thread Python; on a shared machine they vary with its load,
 printed alongside.
 """
@@ -28,7 +29,7 @@ COLUMNS = (
     ("status", "status", "{}"),
     ("rmse_position_m", "RMSE pos m", "{:.3g}"),
     ("max_position_error_m", "max pos m", "{:.3g}"),
-    ("max_position_error_after_T_m", "max pos [T,10s) m", "{:.3g}"),
+    ("max_position_error_after_T_m", "max pos after T m", "{:.3g}"),
     ("max_position_error_during_disturbance_m", "max pos dist m", "{:.3g}"),
     ("rmse_attitude_rad", "RMSE att rad", "{:.3g}"),
     ("max_attitude_error_rad", "max att rad", "{:.3g}"),
