@@ -98,7 +98,13 @@ law asks for less than :data:`~uavbench.control.params.MIN_VERTICAL_ACCEL_MPS2` 
 component is clamped and the command is flagged ``saturated``. With the paper's gains the
 position loop starts as a PD with stiffness a(t0) ≈ -73.6 s⁻² (ρ1p = 40), so an initial
 vertical offset above g/73.6 = 0.13 m already asks for this; the paper notes that its initial
-errors are small.
+errors are small. The perturbed-start test (offsets up to 1 m) therefore runs this law with
+ρ1p = 4 (initial stiffness 8.8 s⁻²) inside a thrust-to-weight-2.5 limit, and the paper's gains
+from offsets up to 0.1 m.
+
+Other notes. κ̇ jumps at t0 + t1 (χ1 is piecewise), so u jumps there by an amount
+proportional to the error at that time. The controller runs at the simulator's rate with its
+command held over each step, so the "exact" derivatives hold at the sampling instants.
 """
 
 from __future__ import annotations
