@@ -93,15 +93,15 @@ def main() -> int:
     for name in ("prescribed", "baseline"):
         walls = []
         for _ in range(args.repeat):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             res = simulate(make_controller(name), smooth, duration_s=60.0, rate_hz=args.rate)
-            walls.append((res.wall_time_s, time.perf_counter() - t0))
-        loop, total = min(walls)
-        timing[name] = {"loop_s": loop, "total_s": total, "steps": int(60.0 * args.rate)}
+            walls.append((res.wall_time_s, time.perf_counter() - t0, time.process_time() - c0))
+        loop, total, cpu = min(walls)
+        timing[name] = {"loop_s": loop, "total_s": total, "cpu_s": cpu}
         print(
             f"wall time, 60 s at {args.rate:g} Hz, {name}: {loop:.2f} s loop, {total:.2f} s "
-            f"with reference sampling and result arrays (best of {args.repeat}; "
-            f"{1e6 * loop / (60.0 * args.rate):.1f} us/step)"
+            f"with reference sampling and result arrays, {cpu:.2f} s CPU (best of "
+            f"{args.repeat}; {1e6 * loop / (60.0 * args.rate):.1f} us/step)"
         )
     print(f"load average at end {os.getloadavg()[0]:.2f}")
     if args.json:
