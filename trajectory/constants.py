@@ -12,9 +12,10 @@ OSQP_EPS = 1e-9
 #: OSQP primal/dual infeasibility tolerances (certificates), looser than OSQP_EPS on purpose:
 #: a certificate is a direction, not a solution.
 OSQP_EPS_INFEASIBLE = 1e-7
-#: OSQP iteration cap. Measured: equality-only problems of 120 segments converge (and are
-#: polished) within a few thousand iterations; corridor problems need more.
-OSQP_MAX_ITER = 200_000
+#: OSQP iteration cap. Measured: equality-only problems of 120 segments converge in
+#: well under 1000 iterations; corridor problems of 30 segments need ~7000, and larger ones
+#: may not converge to 1e-9 within this cap: they are reported FAILED, never used.
+OSQP_MAX_ITER = 20_000
 
 #: Relative residual ``|A x - b|_inf / max(1, |b|_inf)`` above which a KKT or OSQP solution
 #: is reported ``INACCURATE`` instead of ``SOLVED``: a trajectory that misses its control
