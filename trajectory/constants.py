@@ -12,10 +12,13 @@ OSQP_EPS = 1e-9
 #: OSQP primal/dual infeasibility tolerances (certificates), looser than OSQP_EPS on purpose:
 #: a certificate is a direction, not a solution.
 OSQP_EPS_INFEASIBLE = 1e-7
-#: OSQP iteration cap. Measured: equality-only problems of 120 segments converge in
-#: well under 1000 iterations; corridor problems of 30 segments need ~7000, and larger ones
-#: may not converge to 1e-9 within this cap: they are reported FAILED, never used.
-OSQP_MAX_ITER = 20_000
+#: OSQP iteration cap. Measured: equality-only problems of 120 segments converge in well
+#: under 1000 iterations; with corridor rows and speed/acceleration boxes even 3 segments
+#: took ~58 000 and 60 segments do not converge to 1e-9 within 20 000. A capped solve is
+#: reported FAILED, never used.
+OSQP_MAX_ITER = 200_000
+#: OSQP wall-time cap, s (same consequence as the iteration cap).
+OSQP_TIME_LIMIT_S = 60.0
 
 #: Relative residual ``|A x - b|_inf / max(1, |b|_inf)`` above which a KKT or OSQP solution
 #: is reported ``INACCURATE`` instead of ``SOLVED``: a trajectory that misses its control

@@ -22,6 +22,7 @@ from .constants import (
     OSQP_EPS,
     OSQP_EPS_INFEASIBLE,
     OSQP_MAX_ITER,
+    OSQP_TIME_LIMIT_S,
 )
 from .qp import HybridQP, LinearInequalities, QPResult, QPStatus
 
@@ -169,6 +170,7 @@ class OSQPBackend:
             eps_prim_inf=OSQP_EPS_INFEASIBLE,
             eps_dual_inf=OSQP_EPS_INFEASIBLE,
             max_iter=self.max_iter,
+            time_limit=OSQP_TIME_LIMIT_S,
             polishing=True,
             warm_starting=True,
             verbose=False,
