@@ -1,0 +1,104 @@
+"""``uavbench run`` end to end on a small world: files, numbers read back, HTML with images."""
+
+import json
+import re
+import sqlite3
+
+import numpy as np
+import pytest
+
+from uavbench.benchmark.report import load_runs
+from uavbench.benchmark.select import pick_winner
+from uavbench.benchmark.world import Cylinder, CylinderWorld, save_world
+from uavbench.pipeline import run_pipeline
+
+
+def small_world() -> CylinderWorld:
+    rng = np.random.default_rng(4)
+    cyl = []
+    while len(cyl) < 25:
+        x, y, r = rng.uniform(0, 40), rng.uniform(0, 40), rng.uniform(0.8, 1.5)
+        if min(np.hypot(x - 4, y - 4), np.hypot(x - 34, y - 34)) > r + 3:
+            cyl.append(Cylinder(float(x), float(y), float(r), 0.0, 15.0))
+    return CylinderWorld((0, 0, 0), (40, 40, 15), tuple(cyl), (4, 4, 3), (34, 34, 10), name="small")
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("run")
+    wf = tmp / "small.json"
+    save_world(small_world(), wf)
+    cfg = tmp / "cfg.toml"
+    cfg.write_text(
+        'planners = ["RRTConnect+greedy", "BDIPRRTstar+greedy"]\n'
+        f'runs = 2\ntime = 0.3\nworkers = 2\nworlds = ["{wf}"]\n'
+    )
+    out = tmp / "out"
+    code = run_pipeline(out, config_file=str(cfg))
+    return out, code
+
+
+def test_every_output_exists(run_dir):
+    out, code = run_dir
+    status = json.loads((out / "pipeline.json").read_text())
+    assert code == 0, status
+    for rel in (
+        "index.md",
+        "index.html",
+        "path.json",
+        "bench/benchmark.db",
+        "bench/config.json",
+        "bench/logs/small.log",
+        "bench/report/report.md",
+        "trajectory/traj.json",
+        "trajectory/traj.csv",
+        "trajectory/trajectory.png",
+    ):
+        assert (out / rel).is_file(), rel
+    for d in (
+        "prescribed_disturbed",
+        "prescribed_nominal",
+        "baseline_disturbed",
+        "baseline_nominal",
+    ):
+        for f in ("track.csv", "metrics.json", "tracking.png"):
+            assert (out / "tracking" / d / f).is_file(), (d, f)
+    assert [s["status"] for s in status["stages"]] == ["ok"] * 6
+
+
+def test_numbers_in_the_index_come_from_the_files(run_dir):
+    out, _ = run_dir
+    md = (out / "index.md").read_text()
+    runs = load_runs(out / "bench" / "benchmark.db")
+    w = pick_winner(runs)
+    path = json.loads((out / "path.json").read_text())
+    assert path["planner"] == w.planner and f"**{w.planner}**" in md
+    for planner, r in runs.groupby("planner"):
+        assert f"| {planner} |" in md
+        assert f"| {int(r['ok'].sum())}/{len(r)} |" in md
+    with sqlite3.connect(out / "bench" / "benchmark.db") as conn:
+        ids = [r[0] for r in conn.execute("SELECT id FROM runs")]
+    assert path["run_id"] in ids
+    traj = json.loads((out / "trajectory" / "traj.json").read_text())
+    assert f"| status | {traj['status']} |" in md
+    assert f"| max speed (m/s) | {traj['max_speed_mps']:.4g} |" in md
+    for d in (out / "tracking").iterdir():
+        m = json.loads((d / "metrics.json").read_text())
+        dist = "on" if m["disturbance"] else "off"
+        row = re.search(rf"\| {m['controller']} \| {dist} \| (\w+) \| ([^|]+) \|", md)
+        assert row, d.name
+        assert row.group(1) == m["status"]
+        assert row.group(2).strip() == f"{m['rmse_position_m']:.3g}"
+
+
+def test_html_is_self_contained_with_every_image(run_dir):
+    out, _ = run_dir
+    md = (out / "index.md").read_text()
+    images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", md)
+    assert len(images) >= 6
+    for rel in images:
+        assert (out / rel).is_file(), rel
+    html = (out / "index.html").read_text()
+    assert html.count("<img ") == len(images)
+    assert html.count('src="data:image/png;base64,') == len(images)
+    assert "<table>" in html and "</html>" in html

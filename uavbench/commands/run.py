@@ -1,0 +1,39 @@
+"""``uavbench run``: the main job (benchmark → winner → trajectory → tracking → report)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..errors import input_phase
+
+HELP = "the main job: benchmark the planners, fly the winner's path, write one report"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    from ..pipeline import PRESETS
+
+    p.add_argument("--out", help="output folder (default reports/<preset>)")
+    p.add_argument(
+        "--preset",
+        choices=tuple(PRESETS),
+        default="quick",
+        help="quick: dense250, 7 planners x 20 runs x 1 s (default)",
+    )
+    p.add_argument(
+        "--config", metavar="FILE", help="a bench TOML/config.json replacing the preset's sweep"
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from ..benchmark.runner import validate_sweep
+    from ..pipeline import bench_config, run_pipeline
+
+    out = args.out or f"reports/{args.preset}"
+    with input_phase():
+        validate_sweep(bench_config(args.preset, args.config, Path(out)))
+    code = run_pipeline(out, preset=args.preset, config_file=args.config, argv=sys.argv)
+    print(f"report: {out}/index.md and {out}/index.html")
+    return code

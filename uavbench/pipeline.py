@@ -1,0 +1,334 @@
+"""The main job, ``uavbench run``: benchmark → winner → trajectory → tracking → one report.
+
+Stages (each records its status in ``DIR/pipeline.json``; a failing stage stops the chain
+and the report says what completed):
+
+1. **bench**: the preset's sweep through OMPL's Benchmark (``DIR/bench``: logs,
+   ``benchmark.db``, ``config.json``, the statistical report);
+2. **select**: the winner by :data:`uavbench.benchmark.select.WINNER_RULE` on the main
+   world, and its median-length run's path (``DIR/path.json``);
+3. **illustrate**: one illustrative planning run of the winner and of the paper's baseline
+   with their trees (paper Figs. 6–7), clearly labelled as single runs;
+4. **trajectory**: the hybrid jerk/snap trajectory of the winner's path with the paper's
+   parameters, validated (``DIR/trajectory``);
+5. **track**: the prescribed-time controller and the baseline, with and without the
+   paper's disturbance (``DIR/tracking/<controller>_<disturbance>``);
+6. **index**: ``DIR/index.md`` and a self-contained ``DIR/index.html``; every number in
+   them is read back from the files above.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+import traceback
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+__all__ = ["PRESETS", "Stage", "run_pipeline"]
+
+#: The quick preset (issue 7): the README's main job.
+QUICK = {
+    "planners": [
+        "RRTstar",
+        "InformedRRTstar",
+        "BiTRRT",
+        "RRTConnect+greedy",
+        "AORRTC",
+        "PRRTstar+greedy",
+        "BDIPRRTstar+greedy",
+    ],
+    "runs": 20,
+    "time": 1.0,
+    "workers": 2,
+    "worlds": ["dense250"],
+}
+PRESETS = {"quick": QUICK}
+
+#: Planners drawn in the illustration stage beside the winner (the paper's comparison).
+ILLUSTRATE_BASELINE = "PRRTstar+greedy"
+ILLUSTRATE_SEED = 1
+
+
+@dataclass
+class Stage:
+    name: str
+    status: str = "pending"  # ok | failed | skipped | pending
+    message: str = ""
+    seconds: float = 0.0
+    outputs: dict[str, str] = field(default_factory=dict)
+
+
+class StageError(RuntimeError):
+    """A stage could not complete; the message says why."""
+
+
+def _namespace(**kw: Any) -> argparse.Namespace:
+    return argparse.Namespace(**kw)
+
+
+def bench_config(preset: str, config_file: str | None, out: Path):
+    from .benchmark.config import load_config
+
+    base = dict(PRESETS[preset])
+    cfg = load_config(
+        config_file,
+        planners=base["planners"] if config_file is None else None,
+        runs=base["runs"] if config_file is None else None,
+        time=base["time"] if config_file is None else None,
+        workers=base["workers"] if config_file is None else None,
+        worlds=base["worlds"] if config_file is None else None,
+    )
+    return replace(cfg, out=str(out / "bench"))
+
+
+def run_pipeline(
+    out: str | Path,
+    *,
+    preset: str = "quick",
+    config_file: str | None = None,
+    argv: list[str] | None = None,
+) -> int:
+    """Run every stage into ``out``; returns 0 if all completed, 1 otherwise."""
+    from .benchmark.runner import run_sweep, validate_sweep
+
+    out = Path(out)
+    cfg = bench_config(preset, config_file, out)
+    worlds = validate_sweep(cfg)  # bad input fails here, before anything is written
+    out.mkdir(parents=True, exist_ok=True)
+    stages = {
+        n: Stage(n) for n in ("bench", "select", "illustrate", "trajectory", "track", "index")
+    }
+    ctx: dict[str, Any] = {"cfg": cfg, "worlds": worlds, "out": out, "preset": preset}
+
+    def stage(name, fn) -> bool:
+        st = stages[name]
+        if any(s.status == "failed" for s in stages.values()):
+            st.status, st.message = "skipped", "an earlier stage failed"
+            return False
+        t0 = time.perf_counter()
+        try:
+            st.outputs = fn(ctx) or {}
+            st.status = "ok"
+        except StageError as exc:
+            st.status, st.message = "failed", str(exc)
+        except Exception as exc:  # any other failure stops the chain, visibly
+            st.status = "failed"
+            st.message = f"{type(exc).__name__}: {exc}"
+            (out / f"{name}.error.txt").write_text(traceback.format_exc())
+        st.seconds = time.perf_counter() - t0
+        print(
+            f"[{name}] {st.status}"
+            + (f": {st.message}" if st.message else "")
+            + f" ({st.seconds:.1f} s)",
+            flush=True,
+        )
+        return st.status == "ok"
+
+    def do_bench(ctx):
+        res = run_sweep(ctx["cfg"], worlds=ctx["worlds"], argv=argv)
+        ctx["sweep"] = res
+        if res.db is None:
+            raise StageError(
+                "no experiment completed: "
+                + "; ".join(f"{s.planner}: {s.message}" for s in res.failed_shards)
+            )
+        from .benchmark.report import write_report
+
+        write_report(
+            res.db,
+            res.out / "report",
+            config=res.out / "config.json",
+            failures=[(s.experiment, s.planner, s.message) for s in res.failed_shards],
+        )
+        if res.failed_shards:
+            raise StageError(f"{len(res.failed_shards)} shard(s) failed (see the bench report)")
+        return {"db": str(res.db), "report": str(res.out / "report" / "report.md")}
+
+    def do_select(ctx):
+        from .benchmark.report import load_runs
+        from .benchmark.select import median_run, pick_winner, run_path
+
+        runs = load_runs(ctx["sweep"].db)
+        experiment = ctx["worlds"][0][0]
+        r = runs[runs["experiment"] == experiment]
+        w = pick_winner(r)
+        idx, row = median_run(r, w.planner)
+        path = run_path(ctx["cfg"].out, experiment, w.planner, idx)
+        world = ctx["worlds"][0][1]
+        ctx.update(winner=w, experiment=experiment, world=world, path=path)
+        data = {
+            "planner": w.planner,
+            "world": experiment,
+            "world_name": world.name,
+            "run_index": idx,
+            "run_id": int(row["id"]),
+            "waypoints": path,
+            "length_m": float(row["solution_length"]),
+            "solved": True,
+            "rule": w.rule,
+            "winner": {
+                "success": w.success,
+                "median_length_m": w.median_length,
+                "median_time_s": w.median_time,
+                "qualified": w.qualified,
+            },
+        }
+        from .commands._common import write_json
+
+        write_json(out / "path.json", data)
+        if not w.qualified:
+            print(f"[select] note: no planner reached 95 % success; {w.planner} is the best")
+        return {"path": str(out / "path.json")}
+
+    def do_illustrate(ctx):
+        # separate processes: OMPL takes one seed per process, and these are exactly the
+        # commands a reader can rerun
+        import subprocess
+        import sys
+
+        from .benchmark.world import save_world
+        from .planners import registry
+
+        world_file = out / "world.json"
+        save_world(ctx["world"], world_file)
+        outputs = {}
+        names = [ctx["winner"].planner]
+        if ILLUSTRATE_BASELINE not in names:
+            names.append(ILLUSTRATE_BASELINE)
+        for name in names:
+            try:
+                registry.resolve(name)
+            except ValueError:
+                continue
+            slug = "".join(c if c.isalnum() else "_" for c in name)
+            cmd = [
+                sys.executable,
+                "-m",
+                "uavbench",
+                "plan",
+                "--world",
+                str(world_file),
+                "--planner",
+                name,
+                "--time",
+                str(ctx["cfg"].time),
+                "--planner-seed",
+                str(ILLUSTRATE_SEED),
+                "--out",
+                str(out / "illustrate" / f"{slug}.json"),
+                "--plot",
+                str(out / "illustrate" / f"{slug}.png"),
+            ]
+            (out / "illustrate").mkdir(exist_ok=True)
+            proc = subprocess.run(cmd, capture_output=True, text=True)
+            if proc.returncode not in (0, 1):
+                raise StageError(f"plan {name}: {proc.stderr.strip().splitlines()[-1:]}")
+            outputs[name] = str(out / "illustrate" / f"{slug}.png")
+        return outputs
+
+    def do_trajectory(ctx):
+        from .commands import trajectory as cmd
+
+        tdir = out / "trajectory"
+        tdir.mkdir(exist_ok=True)
+        world_file = out / "world.json"
+        from .benchmark.world import save_world
+
+        save_world(ctx["world"], world_file)
+        args = _namespace(
+            path=str(out / "path.json"),
+            world=str(world_file),
+            seed=None,
+            cylinders=None,
+            dim=ctx["world"].dim,
+            out=str(tdir / "traj.json"),
+            samples=str(tdir / "traj.csv"),
+            sample_dt=0.01,
+            plot=str(tdir / "trajectory.png"),
+            lambda_snap=1.0,
+            lambda_jerk=1.0,
+            speed=2.0,
+            accel=1.0,
+            timing="average",
+            solver=None,
+            constraints="none",
+            order=7,
+            max_resolve=10,
+        )
+        code = cmd.run(args)
+        data = json.loads((tdir / "traj.json").read_text())
+        if code != 0:
+            raise StageError(f"trajectory is {data.get('status')}: {data.get('error') or ''}")
+        return {"traj": str(tdir / "traj.json"), "plot": str(tdir / "trajectory.png")}
+
+    def do_track(ctx):
+        from .commands import track as cmd
+
+        outputs = {}
+        for controller in ("prescribed", "baseline"):
+            for dist in (True, False):
+                d = out / "tracking" / f"{controller}_{'disturbed' if dist else 'nominal'}"
+                args = _namespace(
+                    trajectory=str(out / "trajectory" / "traj.json"),
+                    out=str(d),
+                    controller=controller,
+                    disturbance=dist,
+                    duration=None,
+                    rate=1000.0,
+                )
+                cmd.run(args)  # a saturated or diverged flight is a result, reported as such
+                if not (d / "metrics.json").exists():
+                    raise StageError(f"tracking {controller} wrote no metrics")
+                outputs[d.name] = str(d / "metrics.json")
+        return outputs
+
+    ok = stage("bench", do_bench)
+    ok = ok and stage("select", do_select)
+    if ok:
+        stage("illustrate", do_illustrate)
+        if stages["illustrate"].status == "failed":  # illustration is not part of the chain
+            stages["illustrate"].status = "failed (non-blocking)"
+    stage("trajectory", do_trajectory)
+    stage("track", do_track)
+    from .index import write_index
+
+    stages["index"].status = "ok"  # the page being written reports itself as written
+    stages["index"].outputs = {"md": str(out / "index.md"), "html": str(out / "index.html")}
+    _write_status(out, stages, ctx)
+    try:
+        md = write_index(out)
+        print(f"[index] ok -> {md}")
+    except Exception as exc:
+        stages["index"].status = "failed"
+        stages["index"].message = f"{type(exc).__name__}: {exc}"
+        (out / "index.error.txt").write_text(traceback.format_exc())
+        print(f"[index] failed: {stages['index'].message}")
+    _write_status(out, stages, ctx)
+    return 0 if all(s.status.startswith("ok") for s in stages.values()) else 1
+
+
+def _write_status(out: Path, stages: dict[str, Stage], ctx: dict[str, Any]) -> None:
+    from .commands._common import write_json
+
+    data = {
+        "preset": ctx.get("preset"),
+        "stages": [s.__dict__ for s in stages.values()],
+        "bench_out": str(ctx["cfg"].out),
+        "experiment": ctx.get("experiment"),
+        "winner": ctx["winner"].__dict__ if "winner" in ctx else None,
+    }
+    write_json(out / "pipeline.json", data)
+
+
+def _fmt(x: Any, digits: int = 3) -> str:
+    if x is None or (isinstance(x, float) and (math.isnan(x))):
+        return "–"
+    if isinstance(x, float) and math.isinf(x):
+        return "∞"
+    if isinstance(x, float):
+        return f"{x:.{digits}g}"
+    return str(x)
