@@ -138,7 +138,7 @@ class BDIPRRTstar(StarPlanner):
         Param(
             "tree_b_nearest",
             str,
-            "x_new",
+            "sample",
             choices=("x_new", "sample"),
             description="T_b extends from its node nearest to x_new (line 19) or to its sample",
         ),
@@ -232,7 +232,7 @@ class BDIPRRTstar(StarPlanner):
             if dynamic and ta.newest >= 0 and tb.newest >= 0:
                 key = (int(ta.parent[ta.newest]), int(tb.parent[tb.newest]))
                 if key != ell_key:
-                    ell = Ellipsoid(ta.X[key[0]], tb.X[key[1]], k_e, c_floor)
+                    ell = Ellipsoid(ta.X[key[0]].tolist(), tb.X[key[1]].tolist(), k_e, c_floor)
                     ell_key = key
             else:
                 ell = static

@@ -27,6 +27,15 @@ Cost spaces (``cost``), recorded in the parameters:
   checker's ``clearance``; floored at ``CLEARANCE_FLOOR_M``) and OMPL's default
   mechanical-work motion cost ``max(0, c(q2) - c(q1)) + 1e-5 * length``, so climbs toward
   obstacles are filtered by the temperature.
+
+One decision differs from OMPL's code, and only matters for a non-constant state cost:
+after a successful uphill transition OMPL cools the temperature by
+``exp(dCost / (0.1 * costRange))`` with the cost range of the states already in the trees,
+so a candidate costlier than any of them (``1 / clearance`` is unbounded near obstacles)
+gives a factor like ``exp(990)``: the temperature collapses to 0 and the planner crawls
+(measured: 15 % of dense250 runs unsolved after 2 s). Here the range includes the
+candidate's cost, so ``dCost <= costRange`` and one success cools by at most ``exp(10)``.
+With ``path_length`` every state costs the same and both rules are inert.
 """
 
 from __future__ import annotations
@@ -84,19 +93,35 @@ class TransitionTest:
         if state_cost > self.worst:
             self.worst = state_cost
 
-    def __call__(self, motion_cost: float) -> bool:
+    def __call__(self, motion_cost: float, candidate_cost: float | None = None) -> bool:
+        """OMPL's test, with C++'s IEEE arithmetic (exp overflow is inf, 1/0 is inf).
+
+        ``candidate_cost``: the state cost of the motion's end. When given, the cost range
+        used to cool the temperature includes it (see the module docstring).
+        """
         if not motion_cost < self.threshold:
             return False
         if motion_cost < _NEAR_ZERO_COST:
             return True
-        if math.exp(-motion_cost / self.temp) > 0.5:
+        if _exp(-motion_cost / self.temp if self.temp > 0.0 else -math.inf) > 0.5:
             cost_range = self.worst - self.best
+            if candidate_cost is not None:
+                cost_range = max(self.worst, candidate_cost) - min(self.best, candidate_cost)
             if abs(cost_range) > _NEAR_ZERO_COST:
-                self.temp /= math.exp(motion_cost / (0.1 * cost_range))
+                self.temp /= _exp(motion_cost / (0.1 * cost_range))
             return True
         self.temp *= self.factor
         self.failures += 1
         return False
+
+
+def _exp(x: float) -> float:
+    """``exp`` that overflows to ``inf`` as C++'s does (the new state's cost can exceed the
+    worst seen so far, so ``dCost / (0.1 * costRange)`` is unbounded)."""
+    try:
+        return math.exp(x)
+    except OverflowError:
+        return math.inf
 
 
 class BiTRRT(PythonPlanner):
@@ -222,7 +247,7 @@ class BiTRRT(PythonPlanner):
             mc = self._motion_cost(c_near, c_new, d)
         else:
             mc = self._motion_cost(c_new, c_near, d)
-        if not (self._tt(mc) and self._min_expansion_control(d)):
+        if not (self._tt(mc, c_new) and self._min_expansion_control(d)):
             return "FAILED", -1
         self._tt.observe(c_new)
         new = tree.add(target, i_near, c_new)

@@ -34,11 +34,13 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 
-__all__ = ["STOP_REASONS", "rgd"]
+__all__ = ["STOP_REASONS", "rgd", "rgd_line"]
 
 #: Why RGD stopped.
 STOP_REASONS = ("goal", "obstacle", "max_steps", "unsafe", "bounds")
 
+#: Margin (in steps) of the jump rule against floating-point rounding of the clearance.
+_JUMP_EPS = 1e-9
 #: Central-difference step (m) for the clearance gradient used by the repulsive term.
 _GRAD_H = 1e-4
 
@@ -81,7 +83,7 @@ def rgd(
     z = [float(v) for v in z]
     a = [float(v) for v in attractor]
     if k_rep <= 0.0:
-        return _rgd_line(z, a, clearance, step, max_steps, d_obs, stop_radius)
+        return rgd_line(z, a, clearance, step, max_steps, d_obs, stop_radius)
     return _rgd_steps(z, a, clearance, step, max_steps, d_obs, stop_radius, k_rep, d0, low, high)
 
 
@@ -128,7 +130,7 @@ def _rgd_steps(z, a, clearance, step, max_steps, d_obs, stop_radius, k_rep, d0, 
     return z, steps, reason
 
 
-def _rgd_line(
+def rgd_line(
     z: list[float],
     a: list[float],
     clearance: Callable[[Sequence[float]], float],
@@ -155,8 +157,8 @@ def _rgd_line(
             return p, s, "obstacle"
         if (step if step < dist else dist) >= d:
             return p, s, "unsafe"
-        # the next m - 1 intermediate states can trigger no rule (conservative by one step)
-        m = max(1, math.ceil((d - thr) / step) - 1)
+        # the next m - 1 intermediate states can trigger no rule (_JUMP_EPS: rounding margin)
+        m = max(1, math.ceil((d - thr) / step - _JUMP_EPS))
         m = min(m, max_steps - s, max(1, math.ceil((dist - stop_radius) / step)))
         s += m
     return _at(z, u, a, s * step, dist0), s, "max_steps"

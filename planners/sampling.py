@@ -53,6 +53,21 @@ def rotation_to(u: np.ndarray) -> np.ndarray:
     return H
 
 
+def _rotation_rows(u: list[float]) -> list[list[float]]:
+    """:func:`rotation_to` in plain floats (rows of C)."""
+    d = len(u)
+    v = [(1.0 if i == 0 else 0.0) - u[i] for i in range(d)]
+    vv = sum(x * x for x in v)
+    if vv < 1e-24:
+        return [[1.0 if i == j else 0.0 for j in range(d)] for i in range(d)]
+    f = 2.0 / vv
+    rows = [[(1.0 if i == j else 0.0) - f * v[i] * v[j] for j in range(d)] for i in range(d)]
+    if d > 1:
+        for row in rows:
+            row[1] = -row[1]
+    return rows
+
+
 class Ellipsoid:
     """The sampling ellipsoid for foci ``f1``, ``f2`` (see the module docstring).
 
@@ -65,27 +80,51 @@ class Ellipsoid:
         Floor of the focal distance, metres (keeps the ellipsoid from collapsing).
     """
 
-    __slots__ = ("M", "axes", "center", "dim", "rows", "centre_list")
+    __slots__ = ("axes_list", "centre_list", "dim", "rows")
 
     def __init__(self, f1, f2, k_e: float, c_min: float = 0.0) -> None:
-        f1 = np.asarray(f1, dtype=float)
-        f2 = np.asarray(f2, dtype=float)
-        axis = f2 - f1
-        c = float(np.linalg.norm(axis))
-        u = axis / c if c > 0.0 else np.eye(f1.shape[0])[0]
+        f1 = [float(v) for v in f1]
+        f2 = [float(v) for v in f2]
+        d = len(f1)
+        axis = [b - a for a, b in zip(f1, f2, strict=True)]
+        c = math.sqrt(sum(v * v for v in axis))
+        u = [v / c for v in axis] if c > 0.0 else [1.0] + [0.0] * (d - 1)
         c = max(c, c_min)
         a = 0.5 * k_e * c
         b = 0.5 * math.sqrt(max(k_e * k_e - 1.0, 0.0)) * c
-        self.dim = f1.shape[0]
-        self.axes = np.array([a] + [b] * (self.dim - 1))
-        self.center = 0.5 * (f1 + f2)
-        self.M = rotation_to(u) * self.axes[None, :]  # C @ diag(axes)
-        self.rows = self.M.tolist()
-        self.centre_list = self.center.tolist()
+        self.dim = d
+        axes = [a] + [b] * (d - 1)
+        self.axes_list = axes
+        self.centre_list = [0.5 * (p + q) for p, q in zip(f1, f2, strict=True)]
+        # M = C diag(axes), C = rotation_to(u), in plain floats (built every iteration)
+        C = _rotation_rows(u)
+        self.rows = [[C[i][j] * axes[j] for j in range(d)] for i in range(d)]
+
+    @property
+    def axes(self) -> np.ndarray:
+        """Semi-axes ``(a, b, ..., b)``, metres."""
+        return np.array(self.axes_list)
+
+    @property
+    def center(self) -> np.ndarray:
+        return np.array(self.centre_list)
+
+    @property
+    def M(self) -> np.ndarray:
+        """``C diag(axes)``."""
+        return np.array(self.rows)
 
     def map(self, xb) -> list[float]:
         """The point ``C L xb + centre`` for a unit-ball point ``xb`` (plain floats)."""
         c = self.centre_list
+        if self.dim == 3:  # the hot case, spelt out (about 5x faster than the general one)
+            (a0, a1, a2), (b0, b1, b2), (d0, d1, d2) = self.rows
+            x0, x1, x2 = xb
+            return [
+                c[0] + a0 * x0 + a1 * x1 + a2 * x2,
+                c[1] + b0 * x0 + b1 * x1 + b2 * x2,
+                c[2] + d0 * x0 + d1 * x1 + d2 * x2,
+            ]
         return [
             ci + sum(m * x for m, x in zip(row, xb, strict=True))
             for ci, row in zip(c, self.rows, strict=True)

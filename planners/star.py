@@ -19,7 +19,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .base import Param, PythonPlanner
-from .rgd import rgd
+from .rgd import rgd, rgd_line
 from .tree import Tree
 
 __all__ = ["STAR_PARAMS", "StarPlanner", "polyline_length", "steer"]
@@ -96,7 +96,7 @@ def steer(p: Sequence[float], q: Sequence[float], eta: float) -> tuple[list[floa
     diff = [b - a for a, b in zip(p, q, strict=True)]
     d = math.sqrt(sum(v * v for v in diff))
     if d <= eta:
-        return [float(v) for v in q], d
+        return list(q), d
     s = eta / d
     return [a + s * v for a, v in zip(p, diff, strict=True)], eta
 
@@ -122,6 +122,13 @@ class StarPlanner(PythonPlanner):
             * (mu / zeta) ** (1.0 / d)
         )
         self._eta = self.param("range")
+        self._rgd = (
+            self.param("rgd_max_steps"),
+            self.param("rgd_step"),
+            self.param("rgd_d_obs"),
+            self.param("rgd_k_rep"),
+            self.param("rgd_d0"),
+        )
         goal = self.getProblemDefinition().getGoal()
         self._goal = goal
         self._goal_tol = float(goal.getThreshold()) if hasattr(goal, "getThreshold") else 0.0
@@ -150,27 +157,36 @@ class StarPlanner(PythonPlanner):
 
     def descend(self, z: Sequence[float], attractor: Sequence[float]) -> list[float]:
         """RGD of ``z`` toward ``attractor`` with this planner's parameters (counted)."""
-        k = self.param("rgd_max_steps")
+        k, step, d_obs, k_rep, d0 = self._rgd
         if k == 0:
             return list(z)
-        z, steps, _ = rgd(
-            z,
-            attractor,
-            self.clearance,
-            step=self.param("rgd_step"),
-            max_steps=k,
-            d_obs=self.param("rgd_d_obs"),
-            stop_radius=self._goal_tol,
-            k_rep=self.param("rgd_k_rep"),
-            d0=self.param("rgd_d0"),
-            low=self._low_l,
-            high=self._high_l,
-        )
+        if k_rep > 0.0:
+            z, steps, _ = rgd(
+                z,
+                attractor,
+                self.clearance,
+                step=step,
+                max_steps=k,
+                d_obs=d_obs,
+                stop_radius=self._goal_tol,
+                k_rep=k_rep,
+                d0=d0,
+                low=self._low_l,
+                high=self._high_l,
+            )
+        else:  # the straight-line walk (no bounds check needed: the box is convex)
+            z, steps, _ = rgd_line(
+                list(z), list(attractor), self.clearance, step, k, d_obs, self._goal_tol
+            )
         self._effort.rgd_steps += steps
         return z
 
     def in_bounds(self, p: Sequence[float]) -> bool:
-        return all(lo <= v <= hi for v, lo, hi in zip(p, self._low_l, self._high_l, strict=True))
+        lo = self._low_l
+        hi = self._high_l
+        if self.dim == 3:
+            return lo[0] <= p[0] <= hi[0] and lo[1] <= p[1] <= hi[1] and lo[2] <= p[2] <= hi[2]
+        return all(a <= v <= b for v, a, b in zip(p, lo, hi, strict=True))
 
     def extend(
         self,

@@ -1,0 +1,112 @@
+"""Parameter sweeps for BDIP-RRT* (and P-RRT*) on *tuning* worlds only.
+
+The defaults of ``planners/bdiprrtstar.py`` were chosen with this script on world seeds
+100-111 (250 cylinders, the dense250 generator) — never on the held-back worlds that
+``benchmarks/bench_planners.py`` reports on (dense250 = seed 6, and seeds 3, 4, 5).
+
+Each configuration is run on every tuning world for ``--seeds`` planner seeds (our
+planners seed their own RNG, so runs share a process). Reported per configuration:
+success rate, median time to the (greedy-shortened) first solution, median length
+relative to the best length any configuration found on that world (mean over worlds),
+and median effort (state + segment checks, hardware-independent).
+
+Usage::
+
+    python benchmarks/tune_bdip.py --grid '{"connect_distance": [3, 6], "k_e": [1.3]}'
+    python benchmarks/tune_bdip.py --configs '[{}, {"tree_b_nearest": "x_new"}]'
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import math
+import statistics
+from concurrent.futures import ProcessPoolExecutor
+
+TUNING_WORLDS = tuple(range(100, 112))
+
+
+def _run(task: tuple[str, dict, int, list[int], float]) -> list[dict]:
+    planner, params, world_seed, seeds, time_s = task
+    from uavbench.benchmark.world import generate_world
+    from uavbench.planning import plan_once
+
+    world = generate_world(world_seed)
+    rows = []
+    for s in seeds:
+        r = plan_once(world, planner, time_s, params=dict(params, seed=s))
+        st = r.planner_stats
+        rows.append(
+            {
+                "world": world_seed,
+                "seed": s,
+                "solved": r.solved,
+                "time": float(st.get("first_solution_time", r.planning_time_s))
+                if r.solved
+                else r.planning_time_s,
+                "length": r.length_m if r.solved else math.nan,
+                "effort": st.get("state_checks", 0) + st.get("segment_checks", 0),
+            }
+        )
+    return rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--planner", default="BDIPRRTstar+greedy")
+    ap.add_argument("--grid", help="JSON object: parameter -> list of values (all combinations)")
+    ap.add_argument("--configs", help="JSON list of parameter dicts")
+    ap.add_argument("--worlds", default=",".join(map(str, TUNING_WORLDS)))
+    ap.add_argument("--seeds", type=int, default=10)
+    ap.add_argument("--time", type=float, default=1.0)
+    ap.add_argument("--workers", type=int, default=2)
+    a = ap.parse_args()
+    worlds = [int(w) for w in a.worlds.split(",")]
+    if set(worlds) & {1, 2, 3, 4, 5, 6}:
+        ap.error("--worlds: 1-6 are held back for reporting (dense250 is seed 6)")
+    configs: list[dict] = [{}]
+    if a.grid:
+        grid = json.loads(a.grid)
+        keys = sorted(grid)
+        combos = itertools.product(*(grid[k] for k in keys))
+        configs = [dict(zip(keys, vals, strict=True)) for vals in combos]
+    if a.configs:
+        configs = json.loads(a.configs)
+    tasks = [
+        (a.planner, cfg, w, list(range(1000, 1000 + a.seeds)), a.time)
+        for cfg in configs
+        for w in worlds
+    ]
+    with ProcessPoolExecutor(a.workers) as ex:
+        results = list(ex.map(_run, tasks))
+    per_cfg: dict[int, list[dict]] = {}
+    for k, rows in enumerate(results):
+        per_cfg.setdefault(k // len(worlds), []).extend(rows)
+    best = {}
+    for rows in per_cfg.values():
+        for r in rows:
+            if r["solved"]:
+                best[r["world"]] = min(best.get(r["world"], math.inf), r["length"])
+    print(f"{a.planner}, worlds {worlds}, {a.seeds} seeds, {a.time} s")
+    print(f"{'config':60s} succ  t_med(ms)  L/best  effort")
+    for k, cfg in enumerate(configs):
+        rows = per_cfg[k]
+        succ = sum(r["solved"] for r in rows) / len(rows)
+        t_w, l_w, e_w = [], [], []
+        for w in worlds:
+            rw = [r for r in rows if r["world"] == w]
+            t_w.append(statistics.median(r["time"] for r in rw))
+            ok = [r["length"] / best[w] for r in rw if r["solved"]]
+            l_w.append(statistics.median(ok) if ok else math.nan)
+            e_w.append(statistics.median(r["effort"] for r in rw))
+        print(
+            f"{json.dumps(cfg):60s} {succ:4.2f} {1000 * statistics.mean(t_w):9.1f}"
+            f"  {statistics.mean(l_w):6.4f} {statistics.mean(e_w):7.0f}",
+            flush=True,
+        )
+
+
+if __name__ == "__main__":
+    main()
