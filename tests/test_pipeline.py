@@ -25,16 +25,42 @@ def small_world() -> CylinderWorld:
 
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory):
+    """A tiny preset: the chain on a small world, plus a 2-D and a densities sweep."""
+    from uavbench.benchmark.config import BenchConfig, WorldSpec
+    from uavbench.pipeline import PRESETS, Extra, Preset
+
     tmp = tmp_path_factory.mktemp("run")
     wf = tmp / "small.json"
     save_world(small_world(), wf)
-    cfg = tmp / "cfg.toml"
-    cfg.write_text(
-        'planners = ["RRTConnect+greedy", "BDIPRRTstar+greedy"]\n'
-        f'runs = 2\ntime = 0.3\nworkers = 2\nworlds = ["{wf}"]\n'
+    main = BenchConfig(
+        planners=("RRTConnect+greedy", "BDIPRRTstar+greedy"),
+        runs=2,
+        time=0.3,
+        workers=2,
+        worlds=(WorldSpec("file", str(wf)),),
+    )
+    two_d = BenchConfig(
+        planners=("PRRTstar", "BDIPRRTstar+greedy"),
+        runs=2,
+        time=0.3,
+        workers=2,
+        worlds=(WorldSpec("seed", 0, 30, 2),),
+    )
+    dens = BenchConfig(
+        planners=("BDIPRRTstar+greedy", "RRTConnect"),
+        runs=2,
+        time=0.3,
+        workers=2,
+        worlds=tuple(WorldSpec("seed", s, n, 3) for n in (60, 100) for s in (0, 1)),
+    )
+    PRESETS["tiny"] = lambda: Preset(
+        main, (Extra("paper_2d", "2-D", two_d), Extra("densities", "Densities", dens))
     )
     out = tmp / "out"
-    code = run_pipeline(out, config_file=str(cfg))
+    try:
+        code = run_pipeline(out, preset="tiny")
+    finally:
+        del PRESETS["tiny"]
     return out, code
 
 
@@ -63,7 +89,10 @@ def test_every_output_exists(run_dir):
     ):
         for f in ("track.csv", "metrics.json", "tracking.png"):
             assert (out / "tracking" / d / f).is_file(), (d, f)
-    assert [s["status"] for s in status["stages"]] == ["ok"] * 6
+    assert [s["status"] for s in status["stages"]] == ["ok"] * 8
+    for extra in ("paper_2d", "densities"):
+        assert (out / extra / "benchmark.db").is_file()
+        assert (out / extra / "report" / "report.md").is_file()
 
 
 def test_numbers_in_the_index_come_from_the_files(run_dir):
@@ -79,6 +108,8 @@ def test_numbers_in_the_index_come_from_the_files(run_dir):
     with sqlite3.connect(out / "bench" / "benchmark.db") as conn:
         ids = [r[0] for r in conn.execute("SELECT id FROM runs")]
     assert path["run_id"] in ids
+    assert "Table 1: mean length, BDIPRRTstar+greedy / P-RRT*" in md  # the 2-D table
+    assert "| BDIPRRTstar+greedy | 60 | 2 |" in md  # the densities table
     traj = json.loads((out / "trajectory" / "traj.json").read_text())
     assert f"| status | {traj['status']} |" in md
     assert f"| max speed (m/s) | {traj['max_speed_mps']:.4g} |" in md

@@ -53,50 +53,169 @@ def _g(x: Any, digits: int = 3) -> str:
     return str(x)
 
 
-def _paper_ratio_rows(runs, straight: float) -> list[list[str]]:
-    """Ours vs the paper's 3-D Table 3, as ratios (our map is not theirs)."""
-    rows = []
-    pr = runs[runs["planner"] == "PRRTstar+greedy"]
-    bd = runs[runs["planner"] == "BDIPRRTstar+greedy"]
-    if pr.empty or bd.empty:
-        return rows
-    paper = PAPER["table3_mean_3d"]
-    # the paper's straight line is unknown; its lengths are compared as BDIP/P-RRT* ratios
-    ours_len = float(bd.loc[bd["ok"], "length"].mean()) / float(pr.loc[pr["ok"], "length"].mean())
-    ours_t = float(bd.loc[bd["ok"], "t_first"].mean()) / float(pr.loc[pr["ok"], "t_first"].mean())
-    rows.append(
-        [
-            "mean length, BDIP+greedy / P-RRT*+greedy",
-            _g(paper["BDIPRRTstar+greedy"][0] / paper["PRRTstar+greedy"][0], 4),
-            _g(ours_len, 4),
-        ]
-    )
-    rows.append(
-        [
-            "mean time, BDIP+greedy / P-RRT*+greedy",
-            _g(paper["BDIPRRTstar+greedy"][2] / paper["PRRTstar+greedy"][2], 3),
-            _g(ours_t, 3),
-        ]
-    )
-    rows.append(
-        [
-            "BDIP+greedy mean length / straight line",
-            "unknown (straight line not given)",
-            _g(float(bd.loc[bd["ok"], "length"].mean()) / straight, 4),
-        ]
-    )
-    rows.append(
-        [
-            "BDIP+greedy length sd / mean",
-            _g(paper["BDIPRRTstar+greedy"][1] / paper["BDIPRRTstar+greedy"][0], 3),
-            _g(
-                float(bd.loc[bd["ok"], "length"].std(ddof=1))
-                / float(bd.loc[bd["ok"], "length"].mean()),
-                3,
-            ),
-        ]
-    )
+def _solved(runs, planner: str, col: str) -> np.ndarray:
+    r = runs[(runs["planner"] == planner) & runs["ok"]]
+    return r[col].to_numpy(float)
+
+
+def _ratio_ci(x: np.ndarray, y: np.ndarray, stat=np.mean, n_boot: int = 2000):
+    """stat(x) / stat(y) with a percentile-bootstrap 95 % interval (fixed seed)."""
+    if x.size == 0 or y.size == 0:
+        return math.nan, math.nan, math.nan
+    rng = np.random.default_rng(0)
+    bx = rng.choice(x, size=(n_boot, x.size)).astype(float)
+    by = rng.choice(y, size=(n_boot, y.size)).astype(float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratios = stat(bx, axis=1) / stat(by, axis=1)
+    ratios = ratios[np.isfinite(ratios)]
+    if ratios.size == 0:
+        return float(stat(x) / stat(y)), math.nan, math.nan
+    lo, hi = np.percentile(ratios, [2.5, 97.5])
+    return float(stat(x) / stat(y)), float(lo), float(hi)
+
+
+def _p(x: np.ndarray, y: np.ndarray) -> str:
+    from scipy.stats import mannwhitneyu
+
+    if x.size < 2 or y.size < 2:
+        return "–"
+    return f"{mannwhitneyu(x, y, alternative='two-sided').pvalue:.2g}"
+
+
+def _ratio_row(label: str, paper: float | None, x, y, stat=np.mean, digits: int = 3):
+    v, lo, hi = _ratio_ci(x, y, stat)
+    ours = f"{_g(v, digits)} [{_g(lo, digits)}–{_g(hi, digits)}]" if math.isfinite(v) else "–"
+    return [label, _g(paper, digits) if paper is not None else "–", ours, _p(x, y)]
+
+
+def paper_rows_3d(runs) -> list[list[str]]:
+    """Our 3-D results beside the paper's Tables 2 and 3, as ratios to P-RRT*+greedy."""
+    a, b = "BDIPRRTstar+greedy", "PRRTstar+greedy"
+    if not ((runs["planner"] == a).any() and (runs["planner"] == b).any()):
+        return []
+    t3, t2 = PAPER["table3_mean_3d"], PAPER["table2_best_3d"]
+    la, lb = _solved(runs, a, "length"), _solved(runs, b, "length")
+    ta, tb = _solved(runs, a, "t_first"), _solved(runs, b, "t_first")
+    rows = [
+        _ratio_row(
+            "Table 3: mean length, BDIP+greedy / P-RRT*+greedy",
+            t3[a][0] / t3[b][0],
+            la,
+            lb,
+            digits=4,
+        ),
+        _ratio_row("Table 3: mean time, BDIP+greedy / P-RRT*+greedy", t3[a][2] / t3[b][2], ta, tb),
+        _ratio_row(
+            "Table 3: length sd, BDIP+greedy / P-RRT*+greedy",
+            t3[a][1] / t3[b][1],
+            la,
+            lb,
+            stat=lambda v, axis=None: np.std(v, axis=axis),
+        ),
+        _ratio_row(
+            "Table 2: best length, BDIP+greedy / P-RRT*+greedy",
+            t2[a][0] / t2[b][0],
+            la,
+            lb,
+            stat=np.min,
+            digits=4,
+        ),
+    ]
+    straight = float(runs["straight_line"].iloc[0]) if "straight_line" in runs else math.nan
+    if la.size:
+        rows.append(
+            [
+                "BDIP+greedy mean length / straight line",
+                "– (not given)",
+                _g(float(la.mean()) / straight, 4),
+                "–",
+            ]
+        )
     return rows
+
+
+def paper_rows_2d(runs) -> list[list[str]]:
+    """Our 2-D results beside the paper's Table 1, relative to P-RRT*."""
+    base = "PRRTstar"
+    if not (runs["planner"] == base).any():
+        return []
+    t1 = PAPER["table1_2d"]
+    lb, tb = _solved(runs, base, "length"), _solved(runs, base, "t_first")
+    rows = []
+    for name in ("PRRTstar+greedy", "BDIPRRTstar", "BDIPRRTstar+greedy"):
+        if not (runs["planner"] == name).any():
+            continue
+        rows.append(
+            _ratio_row(
+                f"Table 1: mean length, {name} / P-RRT*",
+                t1[name][0] / t1[base][0],
+                _solved(runs, name, "length"),
+                lb,
+                digits=4,
+            )
+        )
+        rows.append(
+            _ratio_row(
+                f"Table 1: mean time, {name} / P-RRT*",
+                t1[name][1] / t1[base][1],
+                _solved(runs, name, "t_first"),
+                tb,
+            )
+        )
+    return rows
+
+
+PAPER_HEADER = ["quantity", "paper", "ours [bootstrap 95 % CI]", "Mann–Whitney p"]
+
+
+def _extra_section(doc, out: Path, name: str, info: dict) -> None:
+    db = Path(info.get("db", ""))
+    if not db.exists():
+        return
+    runs = rpt.load_runs(db)
+    doc.h(info.get("title", name))
+    rel = Path(info["report"]).relative_to(out)
+    doc.p(f"Full statistical report: `{rel}`; database `{db.relative_to(out)}`.")
+    planners = rpt._planner_order(runs)
+    experiments = list(dict.fromkeys(runs["experiment"]))
+    if name == "paper_2d":
+        doc.table(rpt.SUMMARY_HEADER, rpt._summary_rows(runs, planners))
+        rows = paper_rows_2d(runs)
+        if rows:
+            doc.table(PAPER_HEADER, rows)
+    elif len(experiments) > 1 and "cylinders" in runs:
+        header = [
+            "planner",
+            "cylinders",
+            "worlds",
+            "success",
+            "median length / best known",
+            "median t first (s)",
+        ]
+        rows = []
+        for (planner, n), r in runs.groupby(["planner", "cylinders"], sort=True):
+            rows.append(
+                [
+                    planner,
+                    int(n),
+                    r["experiment"].nunique(),
+                    f"{r['ok'].mean():.0%}",
+                    _g(float(np.median(r["rel_best"])), 4),
+                    _g(float(np.median(r["t_first"]))),
+                ]
+            )
+        doc.table(header, rows)
+    else:
+        doc.table(rpt.SUMMARY_HEADER, rpt._summary_rows(runs, planners))
+    slug = (
+        "pooled"
+        if len(experiments) > 1
+        else "".join(ch if ch.isalnum() else "_" for ch in experiments[0])
+    )
+    for fig, caption in (("length", "Final path length"), ("time", "Time to first solution")):
+        png = db.parent / "report" / f"{fig}_{slug}.png"
+        if png.exists():
+            doc.image(png, f"{info.get('title', name)}: {caption.lower()}")
 
 
 def write_index(out: str | Path) -> Path:
@@ -152,14 +271,14 @@ def write_index(out: str | Path) -> Path:
                 doc.image(png, caption)
         doc.h("Pairwise comparisons: final length", 3)
         doc.table(["planner"] + planners, rpt._comparison_table(r, planners, "length"))
-        ratios = _paper_ratio_rows(r, float(row.get("straight_line", math.nan)))
+        ratios = paper_rows_3d(r)
         if ratios:
-            doc.h("Beside the paper (3-D, Table 3)", 3)
+            doc.h("Beside the paper (3-D, Tables 2 and 3)", 3)
             doc.p(
                 "Ratios only: the paper's map, start and goal are not ours and its code ran "
                 "in MATLAB on unknown hardware. Our times are Python planners' wall times."
             )
-            doc.table(["quantity", "paper", "ours"], ratios)
+            doc.table(PAPER_HEADER, ratios)
 
     path = _load(out / "path.json")
     if path:
@@ -264,6 +383,10 @@ def write_index(out: str | Path) -> Path:
             )
             for png, cap in images:
                 doc.image(png, cap)
+
+    for name, info in (status.get("extras") or {}).items():
+        if info:
+            _extra_section(doc, out, name, info)
 
     md = out / "index.md"
     md.write_text(doc.markdown(out))

@@ -30,23 +30,108 @@ from typing import Any
 
 __all__ = ["PRESETS", "Stage", "run_pipeline"]
 
-#: The quick preset (issue 7): the README's main job.
-QUICK = {
-    "planners": [
-        "RRTstar",
-        "InformedRRTstar",
-        "BiTRRT",
-        "RRTConnect+greedy",
-        "AORRTC",
-        "PRRTstar+greedy",
-        "BDIPRRTstar+greedy",
-    ],
-    "runs": 20,
-    "time": 1.0,
-    "workers": 2,
-    "worlds": ["dense250"],
-}
-PRESETS = {"quick": QUICK}
+
+@dataclass(frozen=True)
+class Extra:
+    """A further sweep of a preset, run after the chain into ``DIR/<name>``."""
+
+    name: str
+    title: str
+    config: Any  # BenchConfig
+
+
+@dataclass(frozen=True)
+class Preset:
+    main: Any  # BenchConfig: the chain's sweep (its first world is flown)
+    extras: tuple[Extra, ...] = ()
+
+
+def _quick() -> Preset:
+    from .benchmark.config import BenchConfig, WorldSpec
+
+    return Preset(
+        BenchConfig(
+            planners=(
+                "RRTstar",
+                "InformedRRTstar",
+                "BiTRRT",
+                "RRTConnect+greedy",
+                "AORRTC",
+                "PRRTstar+greedy",
+                "BDIPRRTstar+greedy",
+            ),
+            runs=20,
+            time=1.0,
+            workers=2,
+            worlds=(WorldSpec("builtin", "dense250"),),
+        )
+    )
+
+
+#: The paper's four algorithm combinations (Tables 1-3) and the built-ins beside them.
+PAPER_PLANNERS = (
+    "PRRTstar",
+    "PRRTstar+greedy",
+    "BDIPRRTstar",
+    "BDIPRRTstar+greedy",
+    "RRTConnect",
+    "RRTstar",
+    "InformedRRTstar",
+    "AORRTC",
+    "BITstar",
+    "BiTRRT",
+)
+
+
+def _paper() -> Preset:
+    from .benchmark.config import BenchConfig, WorldSpec
+
+    main = BenchConfig(
+        planners=PAPER_PLANNERS,
+        runs=50,
+        time=1.0,
+        workers=2,
+        worlds=(WorldSpec("builtin", "dense250"),),
+    )
+    two_d = replace(main, worlds=(WorldSpec("builtin", "dense2d"),))
+    variants = (
+        [f"BDIPRRTstar+greedy[k_e={k}]" for k in (1.1, 1.3, 1.5, 2.0)]
+        + [f"BDIPRRTstar+greedy[shell_p={p}]" for p in (0.55, 0.9)]
+        + [f"BDIPRRTstar+greedy[rgd_step={s}]" for s in (0.15, 0.6)]
+        + ["BDIPRRTstar+greedy[attractor=goal,connect=newest]", "PRRTstar+greedy"]
+    )
+    sensitivity = BenchConfig(
+        planners=tuple(variants),
+        runs=30,
+        time=1.0,
+        workers=2,
+        worlds=(WorldSpec("builtin", "dense250"),),
+    )
+    worlds = tuple(WorldSpec("seed", s, n, 3) for n in (150, 250, 350) for s in range(5))
+    densities = BenchConfig(
+        planners=("PRRTstar+greedy", "BDIPRRTstar+greedy", "InformedRRTstar"),
+        runs=20,
+        time=1.0,
+        workers=2,
+        worlds=worlds,
+    )
+    return Preset(
+        main,
+        (
+            Extra("paper_2d", "The 2-D world (paper Table 1, Fig. 6)", two_d),
+            Extra(
+                "sensitivity",
+                "Sensitivity of BDIP-RRT*+greedy to k_e, p and the RGD step, and the literal "
+                "reading of Algorithm 1 (attractor toward the goal, newest-to-newest "
+                "connection)",
+                sensitivity,
+            ),
+            Extra("densities", "Five world seeds at 150, 250 and 350 cylinders", densities),
+        ),
+    )
+
+
+PRESETS = {"quick": _quick, "paper": _paper}
 
 #: Planners drawn in the illustration stage beside the winner (the paper's comparison).
 ILLUSTRATE_BASELINE = "PRRTstar+greedy"
@@ -71,18 +156,21 @@ def _namespace(**kw: Any) -> argparse.Namespace:
 
 
 def bench_config(preset: str, config_file: str | None, out: Path):
+    """The chain's sweep: the preset's, or the one in ``config_file`` (which replaces it)."""
     from .benchmark.config import load_config
 
-    base = dict(PRESETS[preset])
-    cfg = load_config(
-        config_file,
-        planners=base["planners"] if config_file is None else None,
-        runs=base["runs"] if config_file is None else None,
-        time=base["time"] if config_file is None else None,
-        workers=base["workers"] if config_file is None else None,
-        worlds=base["worlds"] if config_file is None else None,
-    )
+    cfg = load_config(config_file) if config_file is not None else PRESETS[preset]().main
     return replace(cfg, out=str(out / "bench"))
+
+
+def extra_configs(preset: str, config_file: str | None, out: Path) -> list[Extra]:
+    """The preset's further sweeps (none when a config file replaces the sweep)."""
+    if config_file is not None:
+        return []
+    return [
+        replace(e, config=replace(e.config, out=str(out / e.name)))
+        for e in PRESETS[preset]().extras
+    ]
 
 
 def run_pipeline(
@@ -98,10 +186,12 @@ def run_pipeline(
     out = Path(out)
     cfg = bench_config(preset, config_file, out)
     worlds = validate_sweep(cfg)  # bad input fails here, before anything is written
+    extras = extra_configs(preset, config_file, out)
+    extra_worlds = [validate_sweep(e.config) for e in extras]
     out.mkdir(parents=True, exist_ok=True)
-    stages = {
-        n: Stage(n) for n in ("bench", "select", "illustrate", "trajectory", "track", "index")
-    }
+    names = ["bench", "select", "illustrate", "trajectory", "track"]
+    names += [f"extra:{e.name}" for e in extras] + ["index"]
+    stages = {n: Stage(n) for n in names}
     ctx: dict[str, Any] = {"cfg": cfg, "worlds": worlds, "out": out, "preset": preset}
 
     def stage(name, fn) -> bool:
@@ -294,6 +384,37 @@ def run_pipeline(
             stages["illustrate"].status = "failed (non-blocking)"
     stage("trajectory", do_trajectory)
     stage("track", do_track)
+    for extra, ew in zip(extras, extra_worlds, strict=True):
+
+        def do_extra(ctx, extra=extra, ew=ew):
+            from .benchmark.report import write_report
+
+            res = run_sweep(extra.config, worlds=ew, argv=argv)
+            if res.db is None:
+                raise StageError("no experiment completed")
+            write_report(
+                res.db,
+                res.out / "report",
+                config=res.out / "config.json",
+                title=f"uavbench: {extra.title}",
+                failures=[(s.experiment, s.planner, s.message) for s in res.failed_shards],
+            )
+            return {
+                "db": str(res.db),
+                "report": str(res.out / "report" / "report.md"),
+                "title": extra.title,
+            }
+
+        # extras do not depend on the chain: run them even if it stopped
+        st = stages[f"extra:{extra.name}"]
+        t0 = time.perf_counter()
+        try:
+            st.outputs = do_extra(ctx)
+            st.status = "ok"
+        except Exception as exc:
+            st.status, st.message = "failed", f"{type(exc).__name__}: {exc}"
+        st.seconds = time.perf_counter() - t0
+        print(f"[extra:{extra.name}] {st.status} ({st.seconds:.1f} s)", flush=True)
     from .index import write_index
 
     stages["index"].status = "ok"  # the page being written reports itself as written
@@ -317,6 +438,9 @@ def _write_status(out: Path, stages: dict[str, Stage], ctx: dict[str, Any]) -> N
     data = {
         "preset": ctx.get("preset"),
         "stages": [s.__dict__ for s in stages.values()],
+        "extras": {
+            n.split(":", 1)[1]: s.outputs for n, s in stages.items() if n.startswith("extra:")
+        },
         "bench_out": str(ctx["cfg"].out),
         "experiment": ctx.get("experiment"),
         "winner": ctx["winner"].__dict__ if "winner" in ctx else None,
