@@ -76,9 +76,13 @@ def main(name, runs):
     for _ in range(runs):
         pb = build_problem(world)
         pb.ss.setPlanner(allocate(name, pb.si))
-        obj = pb.ss.getProblemDefinition().getOptimizationObjective()
-        obj.setCostThreshold(ob.Cost(float("inf")))  # stop at the first solution
-        pb.ss.solve(2.0)
+        pdef = pb.ss.getProblemDefinition()
+        pdef.getOptimizationObjective().setCostThreshold(ob.Cost(float("inf")))
+        # stop at the first exact solution (AORRTC ignores the cost threshold)
+        ptc = ob.plannerOrTerminationCondition(
+            ob.timedPlannerTerminationCondition(2.0), ob.exactSolnPlannerTerminationCondition(pdef)
+        )
+        pb.ss.solve(ptc)
         solved = pb.ss.haveExactSolutionPath()
         pts = path_points(og.PathGeometric(pb.ss.getSolutionPath()), 3) if solved else []
         out.append({"solved": bool(solved), "fine_valid": bool(pts) and ref.path_valid(pts)})
