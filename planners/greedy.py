@@ -179,6 +179,7 @@ class GreedyPlanner(PythonPlanner):
 
     def __init__(self, si: ob.SpaceInformation, inner: ob.Planner, name: str) -> None:
         self.inner = inner
+        self._inner_pdef = None
         self._inner_params: dict[str, str] = {}
         super().__init__(si, name)
         self._raw: np.ndarray | None = None
@@ -220,10 +221,12 @@ class GreedyPlanner(PythonPlanner):
     # ------------------------------------------------------------------ OMPL interface
 
     def _sync_inner(self) -> None:
+        """Give the inner planner our problem definition; set it up once per problem."""
         pdef = self.getProblemDefinition()
-        if self.inner.getProblemDefinition() is not pdef:
+        if self._inner_pdef is not pdef:
             self.inner.setProblemDefinition(pdef)
-        self.inner.setup()
+            self.inner.setup()
+            self._inner_pdef = pdef
 
     def setup(self) -> None:
         super().setup()
