@@ -10,7 +10,8 @@ Decisions where the sources are silent (see also SPEC §2):
 - Stops at the first node inside the goal region, as the paper measures it; with
   ``anytime`` it keeps optimising until the termination condition and returns the best
   goal node. Progress rows are written at every improvement.
-- ``goal_bias`` 0.05 is OMPL RRTstar's default (the paper gives none).
+- No goal bias by default: neither SPEC §2 nor P-RRT* (whose RGD already pulls every
+  sample toward the goal) has one; ``goal_bias`` (OMPL RRTstar's is 0.05) is an option.
 - On timeout without an exact solution, the node nearest to the goal gives an
   approximate solution (as OMPL's RRTstar does); the status is then
   ``APPROXIMATE_SOLUTION``.
@@ -41,10 +42,10 @@ class PRRTstar(StarPlanner):
         Param(
             "goal_bias",
             float,
-            0.05,
+            0.0,
             low=0.0,
             high=1.0,
-            description="probability of sampling the goal (OMPL RRTstar's default)",
+            description="probability of sampling the goal (SPEC §2: none; OMPL RRTstar: 0.05)",
         ),
         Param(
             "anytime",
