@@ -22,6 +22,7 @@ import argparse
 import itertools
 import json
 import math
+import multiprocessing
 import statistics
 from concurrent.futures import ProcessPoolExecutor
 
@@ -29,27 +30,46 @@ TUNING_WORLDS = tuple(range(100, 112))
 
 
 def _run(task: tuple[str, dict, int, list[int], float]) -> list[dict]:
-    planner, params, world_seed, seeds, time_s = task
-    from uavbench.benchmark.world import generate_world
-    from uavbench.planning import plan_once
+    """One fresh process: one configuration on one world for every planner seed."""
+    planner_name, params, world_seed, seeds, time_s = task
+    import time
 
-    world = generate_world(world_seed)
+    from ompl import base as ob
+
+    from uavbench.benchmark.ompl_setup import build_problem, quiet_ompl
+    from uavbench.benchmark.world import generate_world
+    from uavbench.planners import allocate
+
+    quiet_ompl("none")
+    params = dict(params)
+    planner_name = params.pop("_planner", planner_name)
+    problem = build_problem(generate_world(world_seed))
     rows = []
     for s in seeds:
-        r = plan_once(world, planner, time_s, params=dict(params, seed=s))
-        st = r.planner_stats
+        planner = allocate(planner_name, problem.si, dict(params, seed=s))
+        ss = problem.ss
+        ss.clear()
+        ss.setPlanner(planner)
+        ss.setup()
+        problem.checker.reset_counters()
+        t0 = time.perf_counter()
+        planner.solve(ob.timedPlannerTerminationCondition(time_s))
+        wall = time.perf_counter() - t0
+        pdef = ss.getProblemDefinition()
+        solved = bool(pdef.hasExactSolution())
+        c = problem.checker.counters()
         rows.append(
             {
                 "world": world_seed,
                 "seed": s,
-                "solved": r.solved,
-                "time": float(st.get("first_solution_time", r.planning_time_s))
-                if r.solved
-                else r.planning_time_s,
-                "length": r.length_m if r.solved else math.nan,
-                "effort": st.get("state_checks", 0) + st.get("segment_checks", 0),
+                "solved": solved,
+                "time": wall,
+                "length": pdef.getSolutionPath().length() if solved else math.nan,
+                "effort": c["state_checks"] + c["segment_checks"],
             }
         )
+        ss.clear()
+    problem.close()
     return rows
 
 
@@ -57,7 +77,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--planner", default="BDIPRRTstar+greedy")
     ap.add_argument("--grid", help="JSON object: parameter -> list of values (all combinations)")
-    ap.add_argument("--configs", help="JSON list of parameter dicts")
+    ap.add_argument(
+        "--configs", help='JSON list of parameter dicts ("_planner" overrides --planner)'
+    )
     ap.add_argument("--worlds", default=",".join(map(str, TUNING_WORLDS)))
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--time", type=float, default=1.0)
@@ -79,7 +101,8 @@ def main() -> None:
         for cfg in configs
         for w in worlds
     ]
-    with ProcessPoolExecutor(a.workers) as ex:
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(a.workers, mp_context=ctx, max_tasks_per_child=1) as ex:
         results = list(ex.map(_run, tasks))
     per_cfg: dict[int, list[dict]] = {}
     for k, rows in enumerate(results):

@@ -86,10 +86,10 @@ class PRRTstar(StarPlanner):
             eff.iterations += 1
             eff.samples += 1
             x = list(goal) if goal_bias > 0.0 and box.uniform01() < goal_bias else box.next()
-            x = self.descend(x, goal)
-            if not self.valid(x):
+            if not self.valid(x):  # rejected before RGD: same result, less work (see .bdiprrtstar)
                 eff.samples_rejected_collision += 1
                 continue
+            x = self.descend(x, goal)
             new = self.extend(tree, x, valid_target=True)
             if new < 0:
                 continue

@@ -41,6 +41,8 @@ STOP_REASONS = ("goal", "obstacle", "max_steps", "unsafe", "bounds")
 
 #: Margin (in steps) of the jump rule against floating-point rounding of the clearance.
 _JUMP_EPS = 1e-9
+#: A step must be this much shorter than the clearance (m): rounding never decides a contact.
+_UNSAFE_MARGIN_M = 1e-9
 #: Central-difference step (m) for the clearance gradient used by the repulsive term.
 _GRAD_H = 1e-4
 
@@ -103,7 +105,7 @@ def _rgd_steps(z, a, clearance, step, max_steps, d_obs, stop_radius, k_rep, d0, 
             reason = "obstacle"
             break
         length = step if step < dist else dist
-        if length >= d:
+        if length >= d - _UNSAFE_MARGIN_M:
             reason = "unsafe"
             break
         force = [v / dist for v in diff]
@@ -140,32 +142,49 @@ def rgd_line(
     stop_radius: float,
 ) -> tuple[list[float], int, str]:
     """RGD without repulsion: the walk along the line to ``a`` in jumps (module docstring)."""
-    diff = [ai - zi for ai, zi in zip(a, z, strict=True)]
-    dist0 = math.sqrt(sum(v * v for v in diff))
+    if len(z) == 3:  # the hot case, in scalars
+        z0, z1, z2 = z
+        u0 = a[0] - z0
+        u1 = a[1] - z1
+        u2 = a[2] - z2
+        dist0 = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+        if dist0 > 0.0:
+            u0 /= dist0
+            u1 /= dist0
+            u2 /= dist0
+
+        def at(t: float) -> list[float]:
+            return list(a) if t >= dist0 else [z0 + t * u0, z1 + t * u1, z2 + t * u2]
+
+    else:
+        diff = [ai - zi for ai, zi in zip(a, z, strict=True)]
+        dist0 = math.sqrt(sum(v * v for v in diff))
+        u = [v / dist0 for v in diff] if dist0 > 0.0 else diff
+
+        def at(t: float) -> list[float]:
+            return list(a) if t >= dist0 else [zi + t * ui for zi, ui in zip(z, u, strict=True)]
+
     if dist0 <= stop_radius:
         return z, 0, "goal"
-    u = [v / dist0 for v in diff]
     thr = d_obs if d_obs > step else step
+    ceil = math.ceil
     s = 0  # steps taken
     while s < max_steps:
         dist = dist0 - s * step
+        p = at(s * step)
         if dist <= stop_radius:
-            return _at(z, u, a, s * step, dist0), s, "goal"
-        p = _at(z, u, a, s * step, dist0)
+            return p, s, "goal"
         d = clearance(p)
         if d <= d_obs:
             return p, s, "obstacle"
-        if (step if step < dist else dist) >= d:
+        if (step if step < dist else dist) >= d - _UNSAFE_MARGIN_M:
             return p, s, "unsafe"
         # the next m - 1 intermediate states can trigger no rule (_JUMP_EPS: rounding margin)
-        m = max(1, math.ceil((d - thr) / step - _JUMP_EPS))
-        m = min(m, max_steps - s, max(1, math.ceil((dist - stop_radius) / step)))
-        s += m
-    return _at(z, u, a, s * step, dist0), s, "max_steps"
-
-
-def _at(z: list[float], u: list[float], a: list[float], t: float, dist0: float) -> list[float]:
-    """The point ``t`` along the walk from ``z`` toward ``a`` (``a`` itself once reached)."""
-    if t >= dist0:
-        return list(a)
-    return [zi + t * ui for zi, ui in zip(z, u, strict=True)]
+        m = ceil((d - thr) / step - _JUMP_EPS)
+        g = ceil((dist - stop_radius) / step)
+        if g < m:
+            m = g
+        if max_steps - s < m:
+            m = max_steps - s
+        s += m if m > 1 else 1
+    return at(s * step), s, "max_steps"
