@@ -91,7 +91,7 @@ class BDIPRRTstar(StarPlanner):
             low=0.0,
             high=0.999,
             description=(
-                "inner radius p of the sampling shell p <= |x_ball| <= 1 (paper: 0.5 < p < 1;"
+                "inner radius p of the sampling shell p <= norm(x_ball) <= 1 (paper: 0.5 < p < 1;"
                 " SPEC §3 default 0.75; 0 samples the whole ellipsoid, for ablations)"
             ),
         ),
@@ -149,7 +149,7 @@ class BDIPRRTstar(StarPlanner):
             str,
             "sample",
             choices=("x_new", "sample"),
-            description="T_b extends from its node nearest to x_new (line 19) or to its sample",
+            description="T_b extends from its node nearest to its sample or to x_new (line 19)",
         ),
         Param(
             "anytime",

@@ -42,18 +42,24 @@ DEFAULT_PROBE_SPACING_M = 1.5
 _MAX_PROBES = 15
 
 
-def _probe_fractions(length: float, spacing: float) -> list[float]:
+def _probe_fractions(length: float, spacing: float) -> tuple[float, ...]:
     """Interior fractions in bisection order (1/2, 1/4, 3/4, 1/8, ...) down to ``spacing``."""
-    out: list[float] = []
     if spacing <= 0.0 or length <= spacing:
-        return out
+        return ()
+    return _FRACTIONS[min(math.ceil(math.log2(length / spacing)), len(_FRACTIONS) - 1)]
+
+
+def _bisection(levels: int) -> tuple[float, ...]:
+    out: list[float] = []
     parts = 2
-    while len(out) < _MAX_PROBES:
+    for _ in range(levels):
         out.extend(k / parts for k in range(1, parts, 2))
-        if length / parts <= spacing:
-            break
         parts *= 2
-    return out[:_MAX_PROBES]
+    return tuple(out[:_MAX_PROBES])
+
+
+#: Probe fractions by number of bisection levels (index 0 unused: no probes).
+_FRACTIONS = tuple(_bisection(k) for k in range(0, 6))
 
 
 def greedy_shortcut(
@@ -93,10 +99,12 @@ def greedy_shortcut(
 
 def _segment_ok(p, q, motion_valid, state_valid, spacing) -> bool:
     if state_valid is not None and spacing > 0.0:
-        length = math.dist(p, q)
-        for f in _probe_fractions(length, spacing):
-            if not state_valid([a + f * (b - a) for a, b in zip(p, q, strict=True)]):
-                return False
+        fr = _probe_fractions(math.dist(p, q), spacing)
+        if fr:
+            d = [b - a for a, b in zip(p, q, strict=True)]
+            for f in fr:
+                if not state_valid([a + f * e for a, e in zip(p, d, strict=True)]):
+                    return False
     return bool(motion_valid(p, q))
 
 

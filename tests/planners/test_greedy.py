@@ -71,8 +71,8 @@ def test_probes_change_effort_not_result():
 
 
 def test_probe_fractions_bisection_order():
-    assert _probe_fractions(1.0, 1.5) == []
-    assert _probe_fractions(4.0, 1.5) == [0.5, 0.25, 0.75]
+    assert _probe_fractions(1.0, 1.5) == ()
+    assert _probe_fractions(4.0, 1.5) == (0.5, 0.25, 0.75)
     assert len(_probe_fractions(1000.0, 1.5)) == 15
 
 
