@@ -4,6 +4,8 @@ Worlds: ``dense250`` (world seed 6) and the 250-cylinder worlds of seeds 3, 4 an
 none of them used by ``benchmarks/tune_bdip.py`` (which tunes on seeds 100-111).
 Each (world, planner seed) pair runs in a fresh process (``--workers`` at a time) whose
 OMPL RNG is seeded with the planner seed; our planners get it as their ``seed`` too.
+Each process first runs a discarded warm-up solve, so that one-off start-up costs do not
+fall on the first planner measured.
 
 Phase 1, per run: BDIPRRTstar(+greedy), PRRTstar(+greedy), BiTRRT, BiTRRTclearance,
 RRTConnect(+greedy) to their first solution (limit ``--time``), and InformedRRTstar for
@@ -84,6 +86,18 @@ def _child(task: tuple) -> list[dict]:
     world = default_world("dense250") if world_seed == 6 else generate_world(world_seed)
     problem = build_problem(world)
     verifier = ExactChecker(world)
+    # warm-up (discarded): the first solve in a process pays one-off costs (first numpy
+    # calls, lazy imports) that would otherwise fall on whichever planner runs first
+    for name in ("BDIPRRTstar+greedy", "PRRTstar+greedy", "RRTConnect"):
+        warm = allocate(name, problem.si)
+        if hasattr(warm, "set_param"):
+            warm.set_param("seed", 10**6 + seed)
+        problem.ss.clear()
+        problem.ss.setPlanner(warm)
+        problem.ss.setup()
+        warm.solve(ob.timedPlannerTerminationCondition(0.2))
+        problem.ss.clear()
+        del warm
     rows = []
     for label, t_lim, params in jobs:
         t_lim = default_time if t_lim is None else t_lim
