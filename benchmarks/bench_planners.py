@@ -191,6 +191,9 @@ def summarise(rows: list[dict]) -> dict:
                 "invalid": sum(r["valid"] is False for r in rs),
                 "time": _q([r["time"] for r in ok]),
                 "length": _q([r["length"] for r in ok]),
+                "length_all": statistics.median(
+                    [r["length"] if r["solved"] else math.inf for r in rs]
+                ),
                 "rel": _q([r["length"] / best[w] for r in ok]),
                 "state": _q([r["state_checks"] for r in rs]),
                 "segment": _q([r["segment_checks"] for r in rs]),
@@ -243,11 +246,21 @@ def report(rows: list[dict]) -> None:
                 continue
             ok_s = o["success"] <= b["success"]
             ok_l = math.isnan(o["length"][0]) or o["length"][0] >= b["length"][0]
+            ok_all = o["length_all"] >= b["length_all"]
+            if ok_s and ok_l:
+                verdict = "dominated"
+            elif ok_s and ok_all:
+                verdict = "dominated over all runs only"
+            else:
+                verdict = "NOT dominated"
             print(
                 f"world {w}: {label:22s} budget {1000 * o['limit']:.1f} ms: success"
-                f" {o['success']:.2f} vs {b['success']:.2f}, median length"
-                f" {o['length'][0]:.2f} vs {b['length'][0]:.2f} ->"
-                f" {'dominated' if ok_s and ok_l else 'NOT dominated'}"
+                f" {o['success']:.2f} vs {b['success']:.2f}; median length of solved runs"
+                f" {o['length'][0]:.2f} vs {b['length'][0]:.2f}"
+                f" ({'no shorter' if ok_l else 'SHORTER'}); median over all runs"
+                f" (unsolved = inf) {o['length_all']:.2f} vs {b['length_all']:.2f}"
+                f" ({'no shorter' if ok_all else 'SHORTER'}) ->"
+                f" {verdict}"
             )
     print("\n== BDIPRRTstar+greedy (first solution) vs InformedRRTstar given 1 s ==")
     for w in s["worlds"]:
@@ -269,7 +282,15 @@ def main() -> None:
     ap.add_argument("--time", type=float, default=5.0, help="first-solution time limit, s")
     ap.add_argument("--ablation", action="store_true")
     ap.add_argument("--json", help="also write every run here")
+    ap.add_argument("--report", metavar="JSON", help="only print the report of saved runs")
     a = ap.parse_args()
+    if a.report:
+        with open(a.report, encoding="utf-8") as f:
+            rows = json.load(f)
+        for r in rows:  # json wrote NaN/inf as floats, bools as bools
+            r["valid"] = None if r["valid"] in (None, "None") else r["valid"]
+        report(rows)
+        return
     worlds = QUICK_WORLDS if a.quick else WORLDS
     seeds = range(1, 1 + (8 if a.quick else a.seeds))
     jobs = list(PHASE1) + (list(ABLATION) if a.ablation else [])
