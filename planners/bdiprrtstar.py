@@ -248,14 +248,14 @@ class BDIPRRTstar(StarPlanner):
             x = self._sample(ell, shell)
             if x is None:
                 continue
+            if not self.valid(x):  # paper §4: samples closer than the inflation are excluded
+                eff.samples_rejected_collision += 1
+                continue
             # 2. RGD toward the attractor
             if to_other:
                 att = tb.X[tb.newest if tb.newest >= 0 else 0].tolist()
             else:
                 att = goal
-            if not self.valid(x):  # paper §4: samples closer than the inflation are excluded
-                eff.samples_rejected_collision += 1
-                continue
             x = self.descend(x, att)  # stays valid (RGD never enters an obstacle)
             # 3. T_a step
             a_new = self.extend(ta, x, valid_target=True)

@@ -93,6 +93,15 @@ def steer(p: Sequence[float], q: Sequence[float], eta: float) -> tuple[list[floa
 
     Returns the point and its distance from ``p``.
     """
+    if len(p) == 3:  # the hot case, in scalars
+        d0 = q[0] - p[0]
+        d1 = q[1] - p[1]
+        d2 = q[2] - p[2]
+        d = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        if d <= eta:
+            return list(q), d
+        s = eta / d
+        return [p[0] + s * d0, p[1] + s * d1, p[2] + s * d2], eta
     diff = [b - a for a, b in zip(p, q, strict=True)]
     d = math.sqrt(sum(v * v for v in diff))
     if d <= eta:
@@ -175,9 +184,7 @@ class StarPlanner(PythonPlanner):
                 high=self._high_l,
             )
         else:  # the straight-line walk (no bounds check needed: the box is convex)
-            z, steps, _ = rgd_line(
-                list(z), list(attractor), self.clearance, step, k, d_obs, self._goal_tol
-            )
+            z, steps, _ = rgd_line(z, attractor, self.clearance, step, k, d_obs, self._goal_tol)
         self._effort.rgd_steps += steps
         return z
 
@@ -215,8 +222,9 @@ class StarPlanner(PythonPlanner):
         i_near = nearest[0]
         X = tree.X
         motion = self.motion
-        x_new, d_near = steer(X[i_near].tolist(), target, self._eta)
-        if d_near <= 0.0 or not motion(X[i_near].tolist(), x_new):
+        p_near = X[i_near].tolist()
+        x_new, d_near = steer(p_near, target, self._eta)
+        if d_near <= 0.0 or not motion(p_near, x_new):
             return -1
         idx, dist = tree.near(x_new, self.near_radius(tree.n))
         via = tree.cost[idx] + dist

@@ -12,6 +12,8 @@ Distances are Euclidean: our planners work in ``RealVectorStateSpace``, whose
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = ["Tree"]
@@ -77,8 +79,8 @@ class Tree:
     def nearest(self, x) -> tuple[int, float]:
         """Index of the node nearest to ``x`` and its distance."""
         d2 = self.sq_dists(x)
-        i = int(np.argmin(d2))
-        return i, float(np.sqrt(d2[i]))
+        i = int(d2.argmin())
+        return i, math.sqrt(d2[i])
 
     def near(self, x, radius: float) -> tuple[np.ndarray, np.ndarray]:
         """Indices of nodes within ``radius`` of ``x`` and their distances."""
