@@ -152,6 +152,7 @@ class ExactChecker(_Counted):
         self._valid_cells = self._build_validity_cells()
         self._near_cells = self._build_clearance_cells()
         self.is_valid = self._make_is_valid()
+        self.clearance = self._make_clearance()
 
     # ---- index construction (numpy, once per world)
 
@@ -214,8 +215,12 @@ class ExactChecker(_Counted):
             j = 0
         return i * self._ny + j
 
-    def _segment_cells(self, ax: float, ay: float, bx: float, by: float) -> list[int]:
-        """Indices of every cell whose rectangle the x-y projection of the segment touches."""
+    def _segment_cells(self, ax: float, ay: float, bx: float, by: float):
+        """Indices of every cell whose rectangle the x-y projection of the segment touches.
+
+        A generator, column by column from the segment's lower-x end, so a blocked segment
+        stops at its first hit instead of listing every cell first.
+        """
         inv, lx, ly, nx, ny = self._inv_h, self._lo[0], self._lo[1], self._nx, self._ny
         if ax > bx:
             ax, ay, bx, by = bx, by, ax, ay
@@ -223,25 +228,22 @@ class ExactChecker(_Counted):
         i1 = int((bx - lx) * inv + _CELL_PAD)
         i0 = min(max(i0, 0), nx - 1)
         i1 = min(max(i1, 0), nx - 1)
-        out = []
         dx = bx - ax
+        slope = (by - ay) / dx if dx > 0.0 else 0.0
+        h = self.cell_size
         for i in range(i0, i1 + 1):
             if i0 == i1 or dx <= 0.0:
                 ya, yb = ay, by
             else:
                 # y-range of the segment inside this column's x-slab
-                xs0 = max(ax, lx + i * self.cell_size)
-                xs1 = min(bx, lx + (i + 1) * self.cell_size)
-                slope = (by - ay) / dx
-                ya = ay + (xs0 - ax) * slope
-                yb = ay + (xs1 - ax) * slope
+                ya = ay + (max(ax, lx + i * h) - ax) * slope
+                yb = ay + (min(bx, lx + (i + 1) * h) - ax) * slope
             if ya > yb:
                 ya, yb = yb, ya
             j0 = min(max(int((ya - ly) * inv - _CELL_PAD), 0), ny - 1)
             j1 = min(max(int((yb - ly) * inv + _CELL_PAD), 0), ny - 1)
             base = i * ny
-            out.extend(range(base + j0, base + j1 + 1))
-        return out
+            yield from range(base + j0, base + j1 + 1)
 
     # ---- states
 
@@ -326,30 +328,42 @@ class ExactChecker(_Counted):
 
         return is_valid
 
-    def _point_distance(self, x: float, y: float, z: float, cyl: tuple) -> float:
-        cx, cy, r, _rin2, zmin, zmax, _k = cyl
-        dr = math.hypot(x - cx, y - cy) - r
-        if dr < 0.0:
-            dr = 0.0
-        if self.dim == 2 or zmin <= z <= zmax:
-            return dr
-        dz = zmin - z if z < zmin else z - zmax
-        return math.hypot(dr, dz)
-
     def clearance(self, p: Sequence[float]) -> float:
-        """Distance to the nearest obstacle surface minus the inflation, metres (exact)."""
-        x = p[0]
-        y = p[1]
-        z = p[2] if self.dim == 3 else 0.0
-        cands = self._near_cells[self._cell_index(x, y)]
-        if not cands:
-            return math.inf
-        best = math.inf
-        for cyl in cands:
-            d = self._point_distance(x, y, z, cyl)
-            if d < best:
-                best = d
-        return best - self.inflation
+        """Distance to the nearest obstacle surface minus the inflation, metres (exact).
+
+        Replaced per instance by a closure (``_make_clearance``), like ``is_valid``.
+        """
+        raise NotImplementedError  # pragma: no cover - always shadowed in __init__
+
+    def _make_clearance(self):
+        lx, ly = self._lo[0], self._lo[1]
+        inv_h, nx, ny = self._inv_h, self._nx, self._ny
+        cells = self._near_cells
+        R = self.inflation
+        hypot = math.hypot
+        inf = math.inf
+        three_d = self.dim == 3
+
+        def clearance(p) -> float:
+            x = p[0]
+            y = p[1]
+            z = p[2] if three_d else 0.0
+            i = int((x - lx) * inv_h)
+            j = int((y - ly) * inv_h)
+            i = 0 if i < 0 else (nx - 1 if i >= nx else i)
+            j = 0 if j < 0 else (ny - 1 if j >= ny else j)
+            best = inf
+            for cx, cy, r, _rin2, zmin, zmax, _k in cells[i * ny + j]:
+                d = hypot(x - cx, y - cy) - r
+                if d < 0.0:
+                    d = 0.0
+                if not (zmin <= z <= zmax):
+                    d = hypot(d, zmin - z if z < zmin else z - zmax)
+                if d < best:
+                    best = d
+            return best - R
+
+        return clearance
 
     # ---- segments
 
@@ -374,7 +388,12 @@ class ExactChecker(_Counted):
         dd = dx * dx + dy * dy
         cells = self._valid_cells
         idx = self._segment_cells(ax, ay, bx, by)
-        seen = set() if len(idx) > 1 else None
+        # one cell (the common short segment): no duplicates to skip
+        inv, lx, ly = self._inv_h, self._lo[0], self._lo[1]
+        single = int((ax - lx) * inv) == int((bx - lx) * inv) and int((ay - ly) * inv) == int(
+            (by - ly) * inv
+        )
+        seen = None if single else set()
         zlo = az if az < bz else bz
         zhi = bz if az < bz else az
         for c in idx:

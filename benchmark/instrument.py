@@ -92,11 +92,20 @@ class InstrumentedPlanner(ob.Planner):
     # OMPL's contract -------------------------------------------------------------
     def setup(self) -> None:
         super().setup()
-        self.inner.setProblemDefinition(self.getProblemDefinition())
+        pdef = self.getProblemDefinition()
+        opt = pdef.getOptimizationObjective() if pdef is not None else None
+        # AORRTC overwrites the objective's cost threshold with its solution cost; every
+        # run must start from the problem's own threshold
+        self._threshold = opt.getCostThreshold() if opt is not None else None
+        self.inner.setProblemDefinition(pdef)
         self.inner.setup()
 
     def clear(self) -> None:
         super().clear()
+        pdef = self.getProblemDefinition()
+        threshold = getattr(self, "_threshold", None)
+        if pdef is not None and threshold is not None:
+            pdef.getOptimizationObjective().setCostThreshold(threshold)
         self.inner.clear()
         # Set up again after clearing: OMPL 2.0.1's AORRTC keeps its old cost bound through
         # clear() and only resets it in setup() (measured: every run after the first then
