@@ -167,10 +167,14 @@ def run_shard(spec: dict[str, Any]) -> None:
             fst = fsl = None
         row["first solution time REAL"] = fst
         row["first solution length REAL"] = fsl
+        ompl_columns = set(run.to_dict())
         for key, value in sorted(stats.items()):
             if key in _HANDLED_STATS or isinstance(value, str):
                 continue
-            row[_column(key, value)] = value
+            col = _column(key, value)
+            if col in ompl_columns:  # never overwrite what OMPL measured itself
+                col = "planner " + col
+            row[col] = value
         row["crashed BOOLEAN"] = rec.error is not None
         for key, value in row.items():
             run[key] = _fmt(value)

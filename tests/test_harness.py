@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -301,3 +302,27 @@ def test_planner_variants(tmp_path):
     assert "range = 8" in settings["geometric_RRTstar[range=8]"]
     proc = _bench(["--planners", "RRTstar[nosuch=1]", "--out", tmp_path / "o"], cwd=tmp_path)
     assert proc.returncode == 2 and not (tmp_path / "o").exists()
+
+
+def test_planner_stats_never_overwrite_ompls_columns(tmp_path):
+    """BDIP-RRT* reports its raw `solution_length`; the log keeps OMPL's own (greedy) one."""
+    res = run_sweep(
+        load_config(
+            seeds=[0],
+            cylinders=150,
+            planners=["BDIPRRTstar+greedy"],
+            runs=3,
+            time=0.5,
+            out=str(tmp_path / "s"),
+        ),
+        show_progress=False,
+    )
+    runs, _, _ = _db(res.db)
+    side = json.loads(next((tmp_path / "s" / "logs" / "shards").glob("*.json")).read_text())
+    for (_, r), pts in zip(runs.iterrows(), side["paths"], strict=True):
+        length = sum(
+            float(np.linalg.norm(np.subtract(a, b))) for a, b in zip(pts[:-1], pts[1:], strict=True)
+        )
+        assert r["solution_length"] == pytest.approx(length, rel=1e-5)
+        assert r["planner_solution_length"] >= r["solution_length"] - 1e-6  # the raw one
+        assert r["solution_length"] == pytest.approx(r["first_solution_length"], rel=1e-5)
