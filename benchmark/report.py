@@ -33,10 +33,30 @@ import pandas as pd
 
 from . import stats
 
-__all__ = ["Report", "load_progress", "load_runs", "write_report"]
+__all__ = ["Report", "compact_png", "load_progress", "load_runs", "write_report"]
 
 #: Figure resolution; keeps the example report small.
 DPI = 90
+
+
+def compact_png(path: str | os.PathLike) -> None:
+    """Rewrite a plot PNG with a 256-colour palette (about 2-3x smaller, same look).
+
+    Line plots use few colours, so an adaptive palette without dithering keeps them
+    visually identical; reports that embed many figures stay small.
+    """
+    from PIL import Image
+
+    p = Path(path)
+    with Image.open(p) as im:
+        if im.mode == "P":
+            return
+        q = im.convert("RGB").quantize(
+            colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE
+        )
+    tmp = p.with_name(p.name + ".tmp")
+    q.save(tmp, format="PNG", optimize=True)
+    os.replace(tmp, p)
 
 
 # ---------------------------------------------------------------------------- loading
@@ -140,6 +160,9 @@ class Report:
     def p(self, text: str) -> None:
         self.blocks.append(("p", text))
 
+    def ul(self, items: list[str]) -> None:
+        self.blocks.append(("ul", list(items)))
+
     def table(self, header: list[str], rows: list[list[Any]]) -> None:
         self.blocks.append(("table", (header, rows)))
 
@@ -153,6 +176,9 @@ class Report:
                 out.append(f"{'#' * val[0]} {val[1]}\n")
             elif kind == "p":
                 out.append(val + "\n")
+            elif kind == "ul":
+                out.extend(f"- {item}" for item in val)
+                out.append("")
             elif kind == "table":
                 header, rows = val
                 out.append("| " + " | ".join(header) + " |")
@@ -173,6 +199,8 @@ class Report:
                 body.append(f"<h{val[0]}>{html.escape(val[1])}</h{val[0]}>")
             elif kind == "p":
                 body.append(f"<p>{_inline(val)}</p>")
+            elif kind == "ul":
+                body.append("<ul>" + "".join(f"<li>{_inline(i)}</li>" for i in val) + "</ul>")
             elif kind == "table":
                 header, rows = val
                 th = "".join(f"<th>{html.escape(str(c))}</th>" for c in header)
@@ -728,6 +756,9 @@ def write_report(
             ["planner"] + plist,
             _comparison_table(r, plist, "rel_best" if name == "pooled" else "length"),
         )
+    for kind, val in rep.blocks:
+        if kind == "img":
+            compact_png(val[0])
     md = out / "report.md"
     md.write_text(rep.markdown(out))
     (out / "report.html").write_text(rep.html())

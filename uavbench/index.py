@@ -82,10 +82,79 @@ def _p(x: np.ndarray, y: np.ndarray) -> str:
     return f"{mannwhitneyu(x, y, alternative='two-sided').pvalue:.2g}"
 
 
+#: (label, paper value, ours, low, high) of every ratio row written, for the
+#: "where we differ" paragraph
+_COMPARED: list[tuple[str, float, float, float, float]] = []
+
+
 def _ratio_row(label: str, paper: float | None, x, y, stat=np.mean, digits: int = 3):
     v, lo, hi = _ratio_ci(x, y, stat)
     ours = f"{_g(v, digits)} [{_g(lo, digits)}–{_g(hi, digits)}]" if math.isfinite(v) else "–"
+    if paper is not None and math.isfinite(v):
+        _COMPARED.append((label, paper, v, lo, hi))
     return [label, _g(paper, digits) if paper is not None else "–", ours, _p(x, y)]
+
+
+def _differences(runs, traj: dict | None, tracking: list[dict]) -> list[str]:
+    """Plain statements of where our results differ from the paper's, from the data."""
+    out = []
+    for label, paper, v, lo, hi in _COMPARED:
+        if math.isfinite(lo) and lo <= paper <= hi:
+            out.append(
+                f"{label}: ours {_g(v)} [{_g(lo)}–{_g(hi)}] is consistent with the "
+                f"paper's {_g(paper)}."
+            )
+        else:
+            out.append(
+                f"{label}: ours {_g(v)} [{_g(lo)}–{_g(hi)}] differs from the paper's {_g(paper)}."
+            )
+    if runs is not None:
+        med = runs[runs["ok"]].groupby("planner")["length"].median()
+        ours = [p for p in ("BDIPRRTstar+greedy",) if p in med]
+        cpp = runs[~runs["language"].str.contains("Python")]
+        cmed = cpp[cpp["ok"]].groupby("planner")["length"].median()
+        if ours and len(cmed):
+            best = cmed.idxmin()
+            out.append(
+                f"The paper compares BDIP-RRT* only with P-RRT*. OMPL's {best}, given the same "
+                f"{_g(float(runs['timelimit'].iloc[0]))} s, returns a median path of "
+                f"{_g(float(cmed[best]), 4)} m against BDIP+greedy's first solution of "
+                f"{_g(float(med[ours[0]]), 4)} m: BDIP-RRT* is a fast first-solution planner, "
+                "not a path-quality leader against anytime optimal planners."
+            )
+        if "PRRTstar+greedy" in med:
+            out.append(
+                "Our P-RRT* uses the same efficient RRT* extend as our BDIP-RRT* (OMPL-style: "
+                "one segment check decides a failed extension), so its first solutions come "
+                "faster than a straightforward implementation's; the time ratio is therefore "
+                "a conservative measure of BDIP-RRT*'s advantage."
+            )
+    if traj:
+        j, sn = traj.get("max_jerk_mps3"), traj.get("max_snap_mps4")
+        if j is not None and sn is not None:
+            within = j <= 1.0 and sn <= 1.0
+            out.append(
+                f"Paper Fig. 12 shows jerk and snap within ±1; our trajectory's maxima are "
+                f"{_g(j)} m/s³ and {_g(sn)} m/s⁴ ({'within' if within else 'not within'} ±1)."
+            )
+    for m in tracking:
+        if m.get("controller") == "prescribed" and m.get("disturbance"):
+            if m.get("status") != "completed":
+                out.append(
+                    "With the paper's disturbance (10 N sinusoids on a 1.12 kg vehicle, from "
+                    f"t = 10 s) our prescribed-time flight ends '{m.get('status')}': the "
+                    "disturbance needs tilts near 80° and, where its vertical part nearly "
+                    "cancels the weight, a thrust below zero, which is clipped. The paper "
+                    "reports rapid convergence after the disturbance; we reproduce bounded "
+                    f"errors (RMSE {_g(m.get('rmse_position_m'))} m) but not a clean "
+                    "completion."
+                )
+            else:
+                out.append(
+                    "With the paper's disturbance our prescribed-time flight completes "
+                    f"(RMSE {_g(m.get('rmse_position_m'))} m), as the paper reports."
+                )
+    return out
 
 
 def paper_rows_3d(runs) -> list[list[str]]:
@@ -168,6 +237,19 @@ def paper_rows_2d(runs) -> list[list[str]]:
 PAPER_HEADER = ["quantity", "paper", "ours [bootstrap 95 % CI]", "Mann–Whitney p"]
 
 
+def _illustrations(doc, folder: Path) -> None:
+    for png in sorted(folder.glob("*.png")) if folder.exists() else []:
+        meta = _load(png.with_suffix(".json")) or {}
+        name = str(meta.get("planner", png.stem))
+        what = "paths (raw and greedy-shortened)" if "+greedy" in name else "path"
+        doc.image(
+            png,
+            f"Illustrative single run of {name} on {meta.get('world_name', '?')} (planner "
+            f"seed {meta.get('planner_seed')}): its trees and {what}, "
+            f"{_g(meta.get('length_m'), 5)} m",
+        )
+
+
 def _extra_section(doc, out: Path, name: str, info: dict) -> None:
     db = Path(info.get("db", ""))
     if not db.exists():
@@ -183,6 +265,7 @@ def _extra_section(doc, out: Path, name: str, info: dict) -> None:
         rows = paper_rows_2d(runs)
         if rows:
             doc.table(PAPER_HEADER, rows)
+        _illustrations(doc, db.parent / "illustrate")
     elif len(experiments) > 1 and "cylinders" in runs:
         header = [
             "planner",
@@ -221,6 +304,7 @@ def _extra_section(doc, out: Path, name: str, info: dict) -> None:
 def write_index(out: str | Path) -> Path:
     """Compose the index from the files of a ``uavbench run`` output folder."""
     out = Path(out)
+    _COMPARED.clear()
     status = _load(out / "pipeline.json") or {}
     stages = status.get("stages", [])
     bench = Path(status.get("bench_out") or out / "bench")
@@ -241,11 +325,12 @@ def write_index(out: str | Path) -> Path:
             + ". Everything below comes from the stages that did."
         )
 
-    runs = None
+    runs = main_runs = None
+    traj = None
     if db.exists():
         runs = rpt.load_runs(db)
         experiment = status.get("experiment") or runs["experiment"].iloc[0]
-        r = runs[runs["experiment"] == experiment]
+        r = main_runs = runs[runs["experiment"] == experiment]
         planners = rpt._planner_order(r)
         doc.h(f"Benchmark on {experiment}")
         doc.p(rpt._methods(config, r))
@@ -293,16 +378,7 @@ def write_index(out: str | Path) -> Path:
             f"Its median-length run (run {path['run_index']}, {_g(path['length_m'], 5)} m, "
             f"{len(path['waypoints'])} waypoints) is the path below."
         )
-        ill = out / "illustrate"
-        for png in sorted(ill.glob("*.png")) if ill.exists() else []:
-            meta = _load(png.with_suffix(".json")) or {}
-            name = str(meta.get("planner", png.stem))
-            what = "paths (raw and greedy-shortened)" if "+greedy" in name else "path"
-            doc.image(
-                png,
-                f"Illustrative single run of {name} (planner seed {meta.get('planner_seed')}): "
-                f"its trees and {what}, {_g(meta.get('length_m'), 5)} m",
-            )
+        _illustrations(doc, out / "illustrate")
 
     traj = _load(out / "trajectory" / "traj.json")
     if traj:
@@ -387,6 +463,20 @@ def write_index(out: str | Path) -> Path:
     for name, info in (status.get("extras") or {}).items():
         if info:
             _extra_section(doc, out, name, info)
+
+    tracking = (
+        [m for d in sorted(tdir.iterdir()) if d.is_dir() and (m := _load(d / "metrics.json"))]
+        if tdir.exists()
+        else []
+    )
+    diffs = _differences(main_runs, traj, tracking)
+    if diffs:
+        doc.h("Where our results differ from the paper's")
+        doc.p(
+            "Each ratio is compared with the paper's value: consistent when the paper's "
+            "value lies inside our bootstrap 95 % interval."
+        )
+        doc.ul(diffs)
 
     md = out / "index.md"
     md.write_text(doc.markdown(out))

@@ -38,6 +38,7 @@ class Extra:
     name: str
     title: str
     config: Any  # BenchConfig
+    illustrate: bool = False  # also draw single runs of ILLUSTRATE on its first world
 
 
 @dataclass(frozen=True)
@@ -118,7 +119,7 @@ def _paper() -> Preset:
     return Preset(
         main,
         (
-            Extra("paper_2d", "The 2-D world (paper Table 1, Fig. 6)", two_d),
+            Extra("paper_2d", "The 2-D world (paper Table 1, Fig. 6)", two_d, illustrate=True),
             Extra(
                 "sensitivity",
                 "Sensitivity of BDIP-RRT*+greedy to k_e, p and the RGD step, and the literal "
@@ -133,9 +134,56 @@ def _paper() -> Preset:
 
 PRESETS = {"quick": _quick, "paper": _paper}
 
-#: Planners drawn in the illustration stage beside the winner (the paper's comparison).
-ILLUSTRATE_BASELINE = "PRRTstar+greedy"
+#: Planners drawn in the illustration stage beside the winner (the paper's Figs. 6-7).
+ILLUSTRATE = ("PRRTstar+greedy", "BDIPRRTstar+greedy")
 ILLUSTRATE_SEED = 1
+
+
+def illustrate(world, names, time_s: float, dest: Path) -> dict[str, str]:
+    """One illustrative ``uavbench plan --plot`` per planner (trees and paths).
+
+    Separate processes: OMPL takes one seed per process, and these are exactly the
+    commands a reader can rerun. Unknown names (a custom config's) are skipped.
+    """
+    import subprocess
+    import sys
+
+    from .benchmark.world import save_world
+    from .planners import registry
+
+    dest.mkdir(parents=True, exist_ok=True)
+    world_file = dest / "world.json"
+    save_world(world, world_file)
+    outputs = {}
+    for name in dict.fromkeys(names):
+        try:
+            registry.resolve(name)
+        except ValueError:
+            continue
+        slug = "".join(c if c.isalnum() else "_" for c in name)
+        cmd = [
+            sys.executable,
+            "-m",
+            "uavbench",
+            "plan",
+            "--world",
+            str(world_file),
+            "--planner",
+            name,
+            "--time",
+            str(time_s),
+            "--planner-seed",
+            str(ILLUSTRATE_SEED),
+            "--out",
+            str(dest / f"{slug}.json"),
+            "--plot",
+            str(dest / f"{slug}.png"),
+        ]
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode not in (0, 1):
+            raise StageError(f"plan {name}: {proc.stderr.strip().splitlines()[-1:]}")
+        outputs[name] = str(dest / f"{slug}.png")
+    return outputs
 
 
 @dataclass
@@ -275,50 +323,8 @@ def run_pipeline(
         return {"path": str(out / "path.json")}
 
     def do_illustrate(ctx):
-        # separate processes: OMPL takes one seed per process, and these are exactly the
-        # commands a reader can rerun
-        import subprocess
-        import sys
-
-        from .benchmark.world import save_world
-        from .planners import registry
-
-        world_file = out / "world.json"
-        save_world(ctx["world"], world_file)
-        outputs = {}
-        names = [ctx["winner"].planner]
-        if ILLUSTRATE_BASELINE not in names:
-            names.append(ILLUSTRATE_BASELINE)
-        for name in names:
-            try:
-                registry.resolve(name)
-            except ValueError:
-                continue
-            slug = "".join(c if c.isalnum() else "_" for c in name)
-            cmd = [
-                sys.executable,
-                "-m",
-                "uavbench",
-                "plan",
-                "--world",
-                str(world_file),
-                "--planner",
-                name,
-                "--time",
-                str(ctx["cfg"].time),
-                "--planner-seed",
-                str(ILLUSTRATE_SEED),
-                "--out",
-                str(out / "illustrate" / f"{slug}.json"),
-                "--plot",
-                str(out / "illustrate" / f"{slug}.png"),
-            ]
-            (out / "illustrate").mkdir(exist_ok=True)
-            proc = subprocess.run(cmd, capture_output=True, text=True)
-            if proc.returncode not in (0, 1):
-                raise StageError(f"plan {name}: {proc.stderr.strip().splitlines()[-1:]}")
-            outputs[name] = str(out / "illustrate" / f"{slug}.png")
-        return outputs
+        names = [ctx["winner"].planner, *ILLUSTRATE]
+        return illustrate(ctx["world"], names, ctx["cfg"].time, out / "illustrate")
 
     def do_trajectory(ctx):
         from .commands import trajectory as cmd
@@ -392,6 +398,8 @@ def run_pipeline(
             res = run_sweep(extra.config, worlds=ew, argv=argv)
             if res.db is None:
                 raise StageError("no experiment completed")
+            if extra.illustrate:  # e.g. the paper's Fig. 6 in the 2-D world
+                illustrate(ew[0][1], ILLUSTRATE, extra.config.time, res.out / "illustrate")
             write_report(
                 res.db,
                 res.out / "report",
@@ -415,8 +423,11 @@ def run_pipeline(
             st.status, st.message = "failed", f"{type(exc).__name__}: {exc}"
         st.seconds = time.perf_counter() - t0
         print(f"[extra:{extra.name}] {st.status} ({st.seconds:.1f} s)", flush=True)
+    from .benchmark.report import compact_png
     from .index import write_index
 
+    for png in out.rglob("*.png"):  # the rooms' figures, made small for the index
+        compact_png(png)
     stages["index"].status = "ok"  # the page being written reports itself as written
     stages["index"].outputs = {"md": str(out / "index.md"), "html": str(out / "index.html")}
     _write_status(out, stages, ctx)
