@@ -155,8 +155,8 @@ class BenchConfig:
         return d
 
 
-_KEYS = {
-    "planners",
+#: keys copied as they are (validated by BenchConfig.validate)
+_SCALARS = (
     "runs",
     "time",
     "workers",
@@ -167,12 +167,8 @@ _KEYS = {
     "memory_mb",
     "progress_interval",
     "simplify",
-    "worlds",
-    "seeds",
-    "cylinders",
-    "dim",
-    "params",
-}
+)
+_KEYS = {*_SCALARS, "planners", "worlds", "seeds", "cylinders", "dim", "params"}
 
 
 def _world_specs_from(
@@ -216,18 +212,7 @@ def _from_mapping(data: dict[str, Any], base: Path) -> dict[str, Any]:
     if unknown:
         raise ConfigError(f"{unknown[0]}: unknown key (known: {', '.join(sorted(_KEYS))})")
     out: dict[str, Any] = {}
-    for key in (
-        "runs",
-        "time",
-        "workers",
-        "out",
-        "seed",
-        "goal_tolerance",
-        "checker",
-        "memory_mb",
-        "progress_interval",
-        "simplify",
-    ):
+    for key in _SCALARS:
         if key in data:
             out[key] = data[key]
     if "planners" in data:

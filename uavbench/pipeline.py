@@ -48,19 +48,11 @@ class Preset:
 
 
 def _quick() -> Preset:
-    from .benchmark.config import BenchConfig, WorldSpec
+    from .benchmark.config import DEFAULT_PLANNERS, BenchConfig, WorldSpec
 
     return Preset(
         BenchConfig(
-            planners=(
-                "RRTstar",
-                "InformedRRTstar",
-                "BiTRRT",
-                "RRTConnect+greedy",
-                "AORRTC",
-                "PRRTstar+greedy",
-                "BDIPRRTstar+greedy",
-            ),
+            planners=DEFAULT_PLANNERS,
             runs=20,
             time=1.0,
             workers=2,

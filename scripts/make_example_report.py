@@ -1,0 +1,32 @@
+"""Regenerate the committed example report: ``uavbench run`` (quick preset) into
+``reports/example``, then drop what is large and reproducible (per-step CSVs, shard
+logs), so the folder stays small. Usage: ``python scripts/make_example_report.py``.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "reports" / "example"
+DROP = ("**/track.csv", "trajectory/traj.csv", "bench/report/report.html")
+
+
+def main() -> int:
+    if OUT.exists():
+        shutil.rmtree(OUT)
+    code = subprocess.call([sys.executable, "-m", "uavbench", "run", "--out", str(OUT)], cwd=ROOT)
+    for pattern in DROP:
+        for p in OUT.glob(pattern):
+            p.unlink()
+    shutil.rmtree(OUT / "bench" / "logs" / "shards", ignore_errors=True)
+    total = sum(p.stat().st_size for p in OUT.rglob("*") if p.is_file())
+    print(f"example report: {OUT} ({total / 1e6:.1f} MB)")
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())
