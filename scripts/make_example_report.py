@@ -12,7 +12,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "reports" / "example"
-DROP = ("**/track.csv", "trajectory/traj.csv", "bench/report/report.html")
+DROP = ("**/track.csv", "trajectory/traj.csv")
 
 
 def main() -> int:
