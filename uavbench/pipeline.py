@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import time
 import traceback
 from dataclasses import dataclass, field, replace
@@ -449,13 +448,3 @@ def _write_status(out: Path, stages: dict[str, Stage], ctx: dict[str, Any]) -> N
         "winner": ctx["winner"].__dict__ if "winner" in ctx else None,
     }
     write_json(out / "pipeline.json", data)
-
-
-def _fmt(x: Any, digits: int = 3) -> str:
-    if x is None or (isinstance(x, float) and (math.isnan(x))):
-        return "–"
-    if isinstance(x, float) and math.isinf(x):
-        return "∞"
-    if isinstance(x, float):
-        return f"{x:.{digits}g}"
-    return str(x)
