@@ -30,6 +30,8 @@ from .world import world_from_dict
 __all__ = ["PROGRESS_PREFIX", "run_shard"]
 
 PROGRESS_PREFIX = "@@run "
+#: progress times are written rounded to 1e-9 s; an event counts at its own (rounded) row
+_TIME_EPS = 1e-9
 
 #: registry/stat keys mapped onto the harness's own columns (not repeated as extra columns)
 _HANDLED_STATS = {
@@ -76,7 +78,7 @@ def _progress_rows(rec: RunRecord, interval: float, horizon: float) -> list[dict
     best = math.inf
     k = 0
     for t in sorted(times):
-        while k < len(events) and events[k][0] <= t + 1e-12:
+        while k < len(events) and events[k][0] <= t + _TIME_EPS:
             best = min(best, events[k][1])
             k += 1
         cost = _fmt(best) if math.isfinite(best) else ""

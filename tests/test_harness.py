@@ -326,3 +326,15 @@ def test_planner_stats_never_overwrite_ompls_columns(tmp_path):
         assert r["solution_length"] == pytest.approx(length, rel=1e-5)
         assert r["planner_solution_length"] >= r["solution_length"] - 1e-6  # the raw one
         assert r["solution_length"] == pytest.approx(r["first_solution_length"], rel=1e-5)
+
+
+def test_progress_row_at_an_event_carries_its_cost():
+    """Event times are rounded to 1e-9 s in the log; the event's own row has its cost."""
+    from uavbench.benchmark.instrument import RunRecord
+    from uavbench.benchmark.worker import _progress_rows
+
+    rec = RunRecord(events=[(0.000700673001119867, 12.5), (0.0021, 11.0)], solve_time=0.003)
+    rows = _progress_rows(rec, 0.001, 0.003)
+    by_time = {float(r["time REAL"]): r["best cost REAL"] for r in rows}
+    assert by_time[round(0.000700673001119867, 9)] == "12.5"
+    assert by_time[0.0] == "" and by_time[0.001] == "12.5" and by_time[0.0021] == "11.0"
