@@ -251,12 +251,14 @@ def _illustrations(doc, folder: Path) -> None:
 
 
 def _extra_section(doc, out: Path, name: str, info: dict) -> None:
-    db = Path(info.get("db", ""))
+    if not info.get("db"):
+        return
+    db = out / info["db"]  # relative to out (an absolute path stays absolute)
     if not db.exists():
         return
     runs = rpt.load_runs(db)
     doc.h(info.get("title", name))
-    rel = Path(info["report"]).relative_to(out)
+    rel = Path(info["report"])
     doc.p(f"Full statistical report: `{rel}`; database `{db.relative_to(out)}`.")
     planners = rpt._planner_order(runs)
     experiments = list(dict.fromkeys(runs["experiment"]))
@@ -303,11 +305,11 @@ def _extra_section(doc, out: Path, name: str, info: dict) -> None:
 
 def write_index(out: str | Path) -> Path:
     """Compose the index from the files of a ``uavbench run`` output folder."""
-    out = Path(out)
+    out = Path(out).resolve()
     _COMPARED.clear()
     status = _load(out / "pipeline.json") or {}
     stages = status.get("stages", [])
-    bench = Path(status.get("bench_out") or out / "bench")
+    bench = out / (status.get("bench_out") or "bench")  # relative to out (absolute kept)
     db = bench / "benchmark.db"
     config = _load(bench / "config.json")
     doc = rpt.Report("uavbench: dense-cylinder UAV planning, trajectory and tracking")
@@ -376,7 +378,8 @@ def write_index(out: str | Path) -> Path:
             + ("" if w["qualified"] else "; no planner reached the success threshold")
             + "). "
             f"Its median-length run (run {path['run_index']}, {_g(path['length_m'], 5)} m, "
-            f"{len(path['waypoints'])} waypoints) is the path below."
+            f"{len(path['waypoints'])} waypoints) is the path the trajectory below follows; the "
+            "figures here are single illustrative runs with their trees."
         )
         _illustrations(doc, out / "illustrate")
 

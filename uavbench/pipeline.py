@@ -434,16 +434,30 @@ def run_pipeline(
     return 0 if all(s.status.startswith("ok") for s in stages.values()) else 1
 
 
+def _relative(value: Any, out: Path) -> Any:
+    """Paths inside ``out`` as paths relative to it (the folder can be moved or committed)."""
+    if isinstance(value, dict):
+        return {k: _relative(v, out) for k, v in value.items()}
+    if isinstance(value, str) and value.startswith(("/", ".")) or isinstance(value, Path):
+        try:
+            return str(Path(value).resolve().relative_to(out.resolve()))
+        except ValueError:
+            return str(value)
+    return value
+
+
 def _write_status(out: Path, stages: dict[str, Stage], ctx: dict[str, Any]) -> None:
     from .commands._common import write_json
 
     data = {
         "preset": ctx.get("preset"),
-        "stages": [s.__dict__ for s in stages.values()],
+        "stages": [{**s.__dict__, "outputs": _relative(s.outputs, out)} for s in stages.values()],
         "extras": {
-            n.split(":", 1)[1]: s.outputs for n, s in stages.items() if n.startswith("extra:")
+            n.split(":", 1)[1]: _relative(s.outputs, out)
+            for n, s in stages.items()
+            if n.startswith("extra:")
         },
-        "bench_out": str(ctx["cfg"].out),
+        "bench_out": _relative(str(Path(ctx["cfg"].out).resolve()), out),
         "experiment": ctx.get("experiment"),
         "winner": ctx["winner"].__dict__ if "winner" in ctx else None,
     }
