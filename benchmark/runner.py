@@ -271,7 +271,9 @@ def _run_shards(
             err_file = spec_file.with_suffix(".stderr")
             errf = err_file.open("w")
             proc = subprocess.Popen(
-                [sys.executable, "-m", "uavbench.benchmark.worker", str(spec_file)],
+                # -P: a source checkout in the working directory must not shadow the
+                # installed package (the worker adds the directory back, last, for plugins)
+                [sys.executable, "-P", "-m", "uavbench.benchmark.worker", str(spec_file)],
                 stdout=subprocess.PIPE,
                 stderr=errf,
                 stdin=subprocess.DEVNULL,

@@ -212,6 +212,10 @@ def run_shard(spec: dict[str, Any]) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    # user planners (module.path:ClassName) import from the working directory, as in the
+    # CLI; appended, so it never shadows the installed package
+    if os.getcwd() not in sys.path:
+        sys.path.append(os.getcwd())
     spec = json.loads(Path(argv[0]).read_text())
     run_shard(spec)
     gc.collect()  # OMPL objects die before interpreter exit: no nanobind leak warnings

@@ -154,6 +154,7 @@ def illustrate(world, names, time_s: float, dest: Path) -> dict[str, str]:
         slug = "".join(c if c.isalnum() else "_" for c in name)
         cmd = [
             sys.executable,
+            "-P",  # see runner._run_shards: the installed package, not a checkout in cwd
             "-m",
             "uavbench",
             "plan",
