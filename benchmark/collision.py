@@ -202,19 +202,6 @@ class ExactChecker(_Counted):
 
     # ---- grid lookup
 
-    def _cell_index(self, x: float, y: float) -> int:
-        i = int((x - self._lo[0]) * self._inv_h)
-        j = int((y - self._lo[1]) * self._inv_h)
-        if i >= self._nx:
-            i = self._nx - 1
-        elif i < 0:
-            i = 0
-        if j >= self._ny:
-            j = self._ny - 1
-        elif j < 0:
-            j = 0
-        return i * self._ny + j
-
     def _segment_cells(self, ax: float, ay: float, bx: float, by: float):
         """Indices of every cell whose rectangle the x-y projection of the segment touches.
 

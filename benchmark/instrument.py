@@ -48,6 +48,15 @@ class RunRecord:
     planner_stats: dict[str, Any] = field(default_factory=dict)
     planner_progress: list[tuple[float, float]] = field(default_factory=list)
 
+    def improve(self, now: float, cost: float, length: float) -> None:
+        """Record an exact solution at ``now`` if it beats the best so far."""
+        if self.events and not cost < self.events[-1][1]:
+            return
+        self.events.append((now, cost))
+        if math.isnan(self.first_solution_time):
+            self.first_solution_time = now
+            self.first_solution_length = length
+
 
 def _points(path: ob.Path, dim: int) -> list[tuple[float, ...]]:
     # a ProblemDefinition's solution is a base Path; geometric ones expose getStates
@@ -128,16 +137,18 @@ class InstrumentedPlanner(ob.Planner):
                     return
                 path = pdef.getSolutionPath()
                 cost = float(path.cost(opt).value()) if opt is not None else float(path.length())
-                if not rec.events or cost < rec.events[-1][1]:
-                    rec.events.append((now, cost))
-                    if math.isnan(rec.first_solution_time):
-                        rec.first_solution_time = now
-                        rec.first_solution_length = float(path.length())
+                rec.improve(now, cost, float(path.length()))
 
             best_cost = getattr(self.inner, "bestCost", None) if not self.is_python else None
             if best_cost is not None and math.isfinite(best_cost().value()):
                 # a stale bound kept through clear() (AORRTC does this): watch pdef instead
                 best_cost = None
+            is_length = opt is None or "PathLength" in type(opt).__name__
+
+            def note_cost(now: float) -> None:
+                c = best_cost().value()
+                if c < math.inf:
+                    rec.improve(now, c, c if is_length else math.nan)
 
             def terminate() -> bool:
                 if ptc():
@@ -153,18 +164,8 @@ class InstrumentedPlanner(ob.Planner):
                 # their bestCost() shows the first (and each better) solution at once
                 if ptc():
                     return True
-                c = best_cost().value()
-                if c < last_cost[0]:
-                    last_cost[0] = c
-                    now = clock() - t0
-                    rec.events.append((now, c))
-                    if math.isnan(rec.first_solution_time):
-                        rec.first_solution_time = now
-                        rec.first_solution_length = c if is_length else math.nan
+                note_cost(clock() - t0)
                 return False
-
-            last_cost = [math.inf]
-            is_length = opt is None or "PathLength" in type(opt).__name__
 
             inner_ptc = ob.PlannerTerminationCondition(
                 terminate_cost if best_cost is not None else terminate
@@ -181,12 +182,8 @@ class InstrumentedPlanner(ob.Planner):
             rec.state_checks = counts["state_checks"]
             rec.segment_checks = counts["segment_checks"]
             if best_cost is not None:
-                terminate_cost_final = best_cost().value()
-                if terminate_cost_final < last_cost[0] and pdef.hasExactSolution():
-                    rec.events.append((rec.solve_time, terminate_cost_final))
-                    if math.isnan(rec.first_solution_time):
-                        rec.first_solution_time = rec.solve_time
-                        rec.first_solution_length = terminate_cost_final if is_length else math.nan
+                if pdef.hasExactSolution():
+                    note_cost(rec.solve_time)
             elif pdef.getSolutionCount() != seen[0]:  # added as the planner returned
                 note_solution(rec.solve_time)
             if pdef.hasSolution():

@@ -257,11 +257,12 @@ def _run_shards(
     todo: list[dict[str, Any]], workers: int, progress, shard_dir: Path
 ) -> dict[int, tuple[int, str]]:
     """Run shard specs in worker processes; returns {index: (returncode, stderr tail)}."""
+    from .worker import PROGRESS_PREFIX
+
     q: queue.Queue = queue.Queue()
     pending = list(range(len(todo)))
-    running: dict[int, tuple[subprocess.Popen, Path]] = {}
+    running: dict[int, tuple[subprocess.Popen, Path, Path]] = {}
     finished: dict[int, tuple[int, str]] = {}
-    open_streams: dict[int, int] = {}
     env = dict(os.environ, PYTHONUNBUFFERED="1", MPLBACKEND="Agg")
     while pending or running:
         while pending and len(running) < workers:
@@ -281,16 +282,14 @@ def _run_shards(
                 env=env,
             )
             errf.close()
-            running[i] = (proc, err_file)
-            open_streams[i] = 1
+            running[i] = (proc, spec_file, err_file)
             threading.Thread(target=_reader, args=(proc.stdout, q, i), daemon=True).start()
         try:
             key, line = q.get(timeout=0.2)
         except queue.Empty:
             continue
         if line is None:
-            open_streams[key] -= 1
-            proc, err_file = running.pop(key)
+            proc, spec_file, err_file = running.pop(key)
             rc = proc.wait()
             tail = ""
             try:
@@ -300,13 +299,10 @@ def _run_shards(
                     err_file.unlink()
             except OSError:
                 pass
-            spec_file = shard_dir / f"{Path(todo[key]['log']).stem}.spec.json"
             if rc == 0:
                 spec_file.unlink(missing_ok=True)
             finished[key] = (rc, tail)
             continue
-        from .worker import PROGRESS_PREFIX
-
         if line.startswith(PROGRESS_PREFIX) and progress is not None:
             progress.update(1)
     return finished
