@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -39,17 +40,13 @@ def _load(p: Path) -> Any:
 
 
 def _g(x: Any, digits: int = 3) -> str:
+    """Numbers as in the benchmark report (``report._f``); None, bools and text too."""
     if x is None:
         return "–"
     if isinstance(x, bool):
         return "yes" if x else "no"
     if isinstance(x, int | float):
-        x = float(x)
-        if math.isnan(x):
-            return "–"
-        if math.isinf(x):
-            return "∞"
-        return f"{x:.{digits}g}" if abs(x) < 10**digits else f"{x:.0f}"
+        return rpt._f(float(x), digits)
     return str(x)
 
 
@@ -82,23 +79,44 @@ def _p(x: np.ndarray, y: np.ndarray) -> str:
     return f"{mannwhitneyu(x, y, alternative='two-sided').pvalue:.2g}"
 
 
-#: (label, paper value, ours, low, high) of every ratio row written, for the
-#: "where we differ" paragraph
-_COMPARED: list[tuple[str, float, float, float, float]] = []
+@dataclass(frozen=True)
+class Ratio:
+    """One of our ratios beside the paper's value, with its bootstrap interval."""
+
+    label: str
+    paper: float
+    value: float
+    low: float
+    high: float
+    p: str
+    digits: int = 3
+
+    def cells(self) -> list[str]:
+        d = self.digits
+        ours = (
+            f"{_g(self.value, d)} [{_g(self.low, d)}–{_g(self.high, d)}]"
+            if math.isfinite(self.value)
+            else "–"
+        )
+        return [self.label, _g(self.paper, d), ours, self.p]
 
 
-def _ratio_row(label: str, paper: float | None, x, y, stat=np.mean, digits: int = 3):
+def _ratio_row(label: str, paper: float, x, y, stat=np.mean, digits: int = 3) -> Ratio:
     v, lo, hi = _ratio_ci(x, y, stat)
-    ours = f"{_g(v, digits)} [{_g(lo, digits)}–{_g(hi, digits)}]" if math.isfinite(v) else "–"
-    if paper is not None and math.isfinite(v):
-        _COMPARED.append((label, paper, v, lo, hi))
-    return [label, _g(paper, digits) if paper is not None else "–", ours, _p(x, y)]
+    return Ratio(label, paper, v, lo, hi, _p(x, y), digits)
 
 
-def _differences(runs, traj: dict | None, tracking: list[dict]) -> list[str]:
+def _cells(rows: list) -> list[list[str]]:
+    return [r.cells() if isinstance(r, Ratio) else r for r in rows]
+
+
+def _differences(compared: list[Ratio], runs, traj: dict | None, tracking: list[dict]) -> list[str]:
     """Plain statements of where our results differ from the paper's, from the data."""
     out = []
-    for label, paper, v, lo, hi in _COMPARED:
+    for r in compared:
+        if not math.isfinite(r.value):
+            continue
+        label, paper, v, lo, hi = r.label, r.paper, r.value, r.low, r.high
         if math.isfinite(lo) and lo <= paper <= hi:
             out.append(
                 f"{label}: ours {_g(v)} [{_g(lo)}–{_g(hi)}] is consistent with the "
@@ -157,7 +175,7 @@ def _differences(runs, traj: dict | None, tracking: list[dict]) -> list[str]:
     return out
 
 
-def paper_rows_3d(runs) -> list[list[str]]:
+def paper_rows_3d(runs) -> list:
     """Our 3-D results beside the paper's Tables 2 and 3, as ratios to P-RRT*+greedy."""
     a, b = "BDIPRRTstar+greedy", "PRRTstar+greedy"
     if not ((runs["planner"] == a).any() and (runs["planner"] == b).any()):
@@ -203,7 +221,7 @@ def paper_rows_3d(runs) -> list[list[str]]:
     return rows
 
 
-def paper_rows_2d(runs) -> list[list[str]]:
+def paper_rows_2d(runs) -> list[Ratio]:
     """Our 2-D results beside the paper's Table 1, relative to P-RRT*."""
     base = "PRRTstar"
     if not (runs["planner"] == base).any():
@@ -250,12 +268,14 @@ def _illustrations(doc, folder: Path) -> None:
         )
 
 
-def _extra_section(doc, out: Path, name: str, info: dict) -> None:
+def _extra_section(doc, out: Path, name: str, info: dict) -> list[Ratio]:
+    """The section of one extra sweep; returns the ratios it put beside the paper's."""
     if not info.get("db"):
-        return
+        return []
     db = out / info["db"]  # relative to out (an absolute path stays absolute)
     if not db.exists():
-        return
+        return []
+    ratios: list[Ratio] = []
     runs = rpt.load_runs(db)
     doc.h(info.get("title", name))
     rel = Path(info["report"])
@@ -264,9 +284,9 @@ def _extra_section(doc, out: Path, name: str, info: dict) -> None:
     experiments = list(dict.fromkeys(runs["experiment"]))
     if name == "paper_2d":
         doc.table(rpt.SUMMARY_HEADER, rpt._summary_rows(runs, planners))
-        rows = paper_rows_2d(runs)
-        if rows:
-            doc.table(PAPER_HEADER, rows)
+        ratios = paper_rows_2d(runs)
+        if ratios:
+            doc.table(PAPER_HEADER, _cells(ratios))
         _illustrations(doc, db.parent / "illustrate")
     elif len(experiments) > 1 and "cylinders" in runs:
         header = [
@@ -301,12 +321,13 @@ def _extra_section(doc, out: Path, name: str, info: dict) -> None:
         png = db.parent / "report" / f"{fig}_{slug}.png"
         if png.exists():
             doc.image(png, f"{info.get('title', name)}: {caption.lower()}")
+    return ratios
 
 
 def write_index(out: str | Path) -> Path:
     """Compose the index from the files of a ``uavbench run`` output folder."""
     out = Path(out).resolve()
-    _COMPARED.clear()
+    compared: list[Ratio] = []
     status = _load(out / "pipeline.json") or {}
     stages = status.get("stages", [])
     bench = out / (status.get("bench_out") or "bench")  # relative to out (absolute kept)
@@ -359,13 +380,14 @@ def write_index(out: str | Path) -> Path:
         doc.h("Pairwise comparisons: final length", 3)
         doc.table(["planner"] + planners, rpt._comparison_table(r, planners, "length"))
         ratios = paper_rows_3d(r)
+        compared += [x for x in ratios if isinstance(x, Ratio)]
         if ratios:
             doc.h("Beside the paper (3-D, Tables 2 and 3)", 3)
             doc.p(
                 "Ratios only: the paper's map, start and goal are not ours and its code ran "
                 "in MATLAB on unknown hardware. Our times are Python planners' wall times."
             )
-            doc.table(PAPER_HEADER, ratios)
+            doc.table(PAPER_HEADER, _cells(ratios))
 
     path = _load(out / "path.json")
     if path:
@@ -419,12 +441,14 @@ def write_index(out: str | Path) -> Path:
             )
 
     tdir = out / "tracking"
+    tracking: list[dict] = []  # every flight's metrics, also for the differences below
     if tdir.exists():
         rows, images = [], []
         for d in sorted(p for p in tdir.iterdir() if p.is_dir()):
             m = _load(d / "metrics.json")
             if not m:
                 continue
+            tracking.append(m)
             rows.append(
                 [
                     m.get("controller"),
@@ -465,14 +489,9 @@ def write_index(out: str | Path) -> Path:
 
     for name, info in (status.get("extras") or {}).items():
         if info:
-            _extra_section(doc, out, name, info)
+            compared += _extra_section(doc, out, name, info)
 
-    tracking = (
-        [m for d in sorted(tdir.iterdir()) if d.is_dir() and (m := _load(d / "metrics.json"))]
-        if tdir.exists()
-        else []
-    )
-    diffs = _differences(main_runs, traj, tracking)
+    diffs = _differences(compared, main_runs, traj, tracking)
     if diffs:
         doc.h("Where our results differ from the paper's")
         doc.p(
