@@ -191,10 +191,6 @@ class StageError(RuntimeError):
     """A stage could not complete; the message says why."""
 
 
-def _namespace(**kw: Any) -> argparse.Namespace:
-    return argparse.Namespace(**kw)
-
-
 def bench_config(preset: str, config_file: str | None, out: Path):
     """The chain's sweep: the preset's, or the one in ``config_file`` (which replaces it)."""
     from .benchmark.config import load_config
@@ -213,6 +209,30 @@ def extra_configs(preset: str, config_file: str | None, out: Path) -> list[Extra
     ]
 
 
+@dataclass(frozen=True)
+class Plan:
+    """A validated run: the chain's sweep and worlds, and the extra sweeps with theirs."""
+
+    out: Path
+    preset: str
+    cfg: Any  # BenchConfig
+    worlds: list
+    extras: list[Extra]
+    extra_worlds: list
+
+
+def prepare(out: str | Path, preset: str = "quick", config_file: str | None = None) -> Plan:
+    """Validate everything before anything is written (bad input raises ``ValueError``)."""
+    from .benchmark.runner import validate_sweep
+
+    out = Path(out)
+    cfg = bench_config(preset, config_file, out)
+    extras = extra_configs(preset, config_file, out)
+    return Plan(
+        out, preset, cfg, validate_sweep(cfg), extras, [validate_sweep(e.config) for e in extras]
+    )
+
+
 def run_pipeline(
     out: str | Path,
     *,
@@ -220,14 +240,16 @@ def run_pipeline(
     config_file: str | None = None,
     argv: list[str] | None = None,
 ) -> int:
-    """Run every stage into ``out``; returns 0 if all completed, 1 otherwise."""
-    from .benchmark.runner import run_sweep, validate_sweep
+    """Validate, then run every stage into ``out``; 0 if all completed, 1 otherwise."""
+    return execute(prepare(out, preset, config_file), argv=argv)
 
-    out = Path(out)
-    cfg = bench_config(preset, config_file, out)
-    worlds = validate_sweep(cfg)  # bad input fails here, before anything is written
-    extras = extra_configs(preset, config_file, out)
-    extra_worlds = [validate_sweep(e.config) for e in extras]
+
+def execute(plan: Plan, argv: list[str] | None = None) -> int:
+    """Run every stage of a prepared plan; returns 0 if all completed, 1 otherwise."""
+    from .benchmark.runner import run_sweep
+
+    out, preset, cfg, worlds = plan.out, plan.preset, plan.cfg, plan.worlds
+    extras, extra_worlds = plan.extras, plan.extra_worlds
     out.mkdir(parents=True, exist_ok=True)
     names = ["bench", "select", "illustrate", "trajectory", "track"]
     names += [f"extra:{e.name}" for e in extras] + ["index"]
@@ -327,7 +349,7 @@ def run_pipeline(
         from .benchmark.world import save_world
 
         save_world(ctx["world"], world_file)
-        args = _namespace(
+        args = argparse.Namespace(
             path=str(out / "path.json"),
             world=str(world_file),
             seed=None,
@@ -360,7 +382,7 @@ def run_pipeline(
         for controller in ("prescribed", "baseline"):
             for dist in (True, False):
                 d = out / "tracking" / f"{controller}_{'disturbed' if dist else 'nominal'}"
-                args = _namespace(
+                args = argparse.Namespace(
                     trajectory=str(out / "trajectory" / "traj.json"),
                     out=str(d),
                     controller=controller,

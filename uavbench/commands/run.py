@@ -26,14 +26,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
-    from ..benchmark.runner import validate_sweep
-    from ..pipeline import bench_config, run_pipeline
+    from ..pipeline import execute, prepare
 
     out = args.out or f"reports/{args.preset}"
     with input_phase():
-        validate_sweep(bench_config(args.preset, args.config, Path(out)))
-    code = run_pipeline(out, preset=args.preset, config_file=args.config, argv=sys.argv)
+        plan = prepare(out, args.preset, args.config)
+    code = execute(plan, argv=sys.argv)
     print(f"report: {out}/index.md and {out}/index.html")
     return code
