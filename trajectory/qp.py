@@ -349,14 +349,6 @@ BACKENDS: dict[str, str] = {
 
 def get_backend(name: str):
     """Instantiate a QP backend strategy by name (lazy import)."""
-    import importlib
+    from .strategies import instantiate
 
-    try:
-        target = BACKENDS[name]
-    except KeyError:
-        raise ValueError(
-            f"solver: unknown QP backend {name!r} (known: {', '.join(BACKENDS)})"
-        ) from None
-    mod, _, cls = target.partition(":")
-    module = importlib.import_module(f"{__package__}.{mod}")
-    return getattr(module, cls)()
+    return instantiate(BACKENDS, name, "solver: unknown QP backend")

@@ -28,7 +28,6 @@ TimingResult``, registered in :data:`TIMING_MODES` as ``"module:Class"``.
 
 from __future__ import annotations
 
-import importlib
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -36,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from .interpolation import ControlPoints
+from .strategies import instantiate
 
 __all__ = [
     "TIMING_MODES",
@@ -252,14 +252,7 @@ TIMING_MODES: dict[str, str] = {
 
 def get_timing(name: str):
     """Instantiate a timing strategy by name."""
-    try:
-        target = TIMING_MODES[name]
-    except KeyError:
-        raise ValueError(
-            f"timing: unknown mode {name!r} (known: {', '.join(TIMING_MODES)})"
-        ) from None
-    mod, _, cls = target.partition(":")
-    return getattr(importlib.import_module(f"{__package__}.{mod}"), cls)()
+    return instantiate(TIMING_MODES, name, "timing: unknown mode")
 
 
 def allocate_times(

@@ -1,0 +1,22 @@
+"""Strategies chosen by name, imported on first use (toppra-style backends)."""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Mapping
+
+__all__ = ["instantiate"]
+
+
+def instantiate(table: Mapping[str, str], name: str, unknown: str):
+    """An instance of ``table[name]`` (``"module:Class"`` under ``uavbench.trajectory``).
+
+    ``unknown`` starts the error for a name not in the table, e.g.
+    ``"solver: unknown QP backend"``.
+    """
+    try:
+        target = table[name]
+    except KeyError:
+        raise ValueError(f"{unknown} {name!r} (known: {', '.join(table)})") from None
+    mod, _, cls = target.partition(":")
+    return getattr(importlib.import_module(f"{__package__}.{mod}"), cls)()
