@@ -275,6 +275,16 @@ def _inf_percentiles(v: np.ndarray) -> list[float]:
 # ---------------------------------------------------------------------------- figures
 
 
+def _save(fig, path: Path) -> Path:
+    """Lay out, write at the report's resolution, close; returns ``path``."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return path
+
+
 def _planner_order(runs: pd.DataFrame) -> list[str]:
     return list(dict.fromkeys(runs.sort_values("plannerid")["planner"]))
 
@@ -304,10 +314,7 @@ def fig_success(runs: pd.DataFrame, planners: list[str], path: Path, title: str)
     ax.set_ylim(0, 1.05)
     ax.set_ylabel("success rate")
     ax.set_title(f"{title}: exact solutions (Wilson 95 % intervals)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def fig_box(
@@ -352,10 +359,7 @@ def fig_box(
     ax.set_xticks(range(1, len(planners) + 1), planners, rotation=25, ha="right", fontsize=8)
     ax.set_ylabel(ylabel)
     ax.set_title(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def fig_ecdf(runs: pd.DataFrame, planners: list[str], path: Path, title: str) -> Path:
@@ -377,10 +381,7 @@ def fig_ecdf(runs: pd.DataFrame, planners: list[str], path: Path, title: str) ->
     ax.set_ylabel("fraction of runs solved")
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=7, loc="lower right")
-    fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def fig_cost_time(
@@ -423,10 +424,7 @@ def fig_cost_time(
     ax2.set_ylabel("solved")
     ax2.set_ylim(0, 1.05)
     ax2.set_xlabel("time (s)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 EFFORT_COLUMNS = [
@@ -453,10 +451,7 @@ def fig_effort(runs: pd.DataFrame, planners: list[str], path: Path, title: str) 
         ax.set_xticks(range(1, len(present) + 1), present, rotation=40, ha="right", fontsize=7)
         ax.set_title(lab, fontsize=9)
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def fig_sampling(runs: pd.DataFrame, planners: list[str], path: Path, title: str) -> Path | None:
@@ -504,10 +499,7 @@ def fig_sampling(runs: pd.DataFrame, planners: list[str], path: Path, title: str
     h2, l2 = ax2.get_legend_handles_labels()
     ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="upper right")
     ax.set_title(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 # ---------------------------------------------------------------------------- sections
