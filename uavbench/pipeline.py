@@ -130,8 +130,8 @@ ILLUSTRATE = ("PRRTstar+greedy", "BDIPRRTstar+greedy")
 ILLUSTRATE_SEED = 1
 
 
-def illustrate(world, names, time_s: float, dest: Path) -> dict[str, str]:
-    """One illustrative ``uavbench plan --plot`` per planner (trees and paths).
+def illustrate(world_file: Path, names, time_s: float, dest: Path) -> dict[str, str]:
+    """One illustrative ``uavbench plan --plot`` per planner on a world file.
 
     Separate processes: OMPL takes one seed per process, and these are exactly the
     commands a reader can rerun. Unknown names (a custom config's) are skipped.
@@ -139,12 +139,9 @@ def illustrate(world, names, time_s: float, dest: Path) -> dict[str, str]:
     import subprocess
     import sys
 
-    from .benchmark.world import save_world
     from .planners import registry
 
     dest.mkdir(parents=True, exist_ok=True)
-    world_file = dest / "world.json"
-    save_world(world, world_file)
     outputs = {}
     for name in dict.fromkeys(names):
         try:
@@ -247,6 +244,7 @@ def run_pipeline(
 def execute(plan: Plan, argv: list[str] | None = None) -> int:
     """Run every stage of a prepared plan; returns 0 if all completed, 1 otherwise."""
     from .benchmark.runner import run_sweep
+    from .benchmark.world import save_world
 
     out, preset, cfg, worlds = plan.out, plan.preset, plan.cfg, plan.worlds
     extras, extra_worlds = plan.extras, plan.extra_worlds
@@ -311,6 +309,7 @@ def execute(plan: Plan, argv: list[str] | None = None) -> int:
         idx, row = median_run(r, w.planner)
         path = run_path(ctx["cfg"].out, experiment, w.planner, idx)
         world = ctx["worlds"][0][1]
+        save_world(world, out / "world.json")  # the flown world, for every later stage
         ctx.update(winner=w, experiment=experiment, world=world, path=path)
         data = {
             "planner": w.planner,
@@ -338,7 +337,7 @@ def execute(plan: Plan, argv: list[str] | None = None) -> int:
 
     def do_illustrate(ctx):
         names = [ctx["winner"].planner, *ILLUSTRATE]
-        return illustrate(ctx["world"], names, ctx["cfg"].time, out / "illustrate")
+        return illustrate(out / "world.json", names, ctx["cfg"].time, out / "illustrate")
 
     def do_trajectory(ctx):
         from .commands import trajectory as cmd
@@ -346,9 +345,6 @@ def execute(plan: Plan, argv: list[str] | None = None) -> int:
         tdir = out / "trajectory"
         tdir.mkdir(exist_ok=True)
         world_file = out / "world.json"
-        from .benchmark.world import save_world
-
-        save_world(ctx["world"], world_file)
         args = argparse.Namespace(
             path=str(out / "path.json"),
             world=str(world_file),
@@ -413,7 +409,9 @@ def execute(plan: Plan, argv: list[str] | None = None) -> int:
             if res.db is None:
                 raise StageError("no experiment completed")
             if extra.illustrate:  # e.g. the paper's Fig. 6 in the 2-D world
-                illustrate(ew[0][1], ILLUSTRATE, extra.config.time, res.out / "illustrate")
+                world_file = res.out / "world.json"
+                save_world(ew[0][1], world_file)
+                illustrate(world_file, ILLUSTRATE, extra.config.time, res.out / "illustrate")
             write_report(
                 res.db,
                 res.out / "report",
