@@ -75,6 +75,18 @@ class SweepResult:
     def failed_shards(self) -> list[ShardResult]:
         return [s for s in self.shards if not s.ok]
 
+    def write_report(self, **kw) -> Path:
+        """The sweep's statistical report in ``out/report`` (missing shards listed)."""
+        from .report import write_report
+
+        return write_report(
+            self.db,
+            self.out / "report",
+            config=self.out / "config.json",
+            failures=[(s.experiment, s.planner, s.message) for s in self.failed_shards],
+            **kw,
+        )
+
 
 def _experiment_parameters(world: CylinderWorld, spec: WorldSpec) -> list[tuple[str, str, Any]]:
     params = [

@@ -286,14 +286,8 @@ def execute(plan: Plan, argv: list[str] | None = None) -> int:
                 "no experiment completed: "
                 + "; ".join(f"{s.planner}: {s.message}" for s in res.failed_shards)
             )
-        from .benchmark.report import write_report
 
-        write_report(
-            res.db,
-            res.out / "report",
-            config=res.out / "config.json",
-            failures=[(s.experiment, s.planner, s.message) for s in res.failed_shards],
-        )
+        res.write_report()
         if res.failed_shards:
             raise StageError(f"{len(res.failed_shards)} shard(s) failed (see the bench report)")
         return {"db": str(res.db), "report": str(res.out / "report" / "report.md")}
@@ -403,7 +397,6 @@ def execute(plan: Plan, argv: list[str] | None = None) -> int:
     for extra, ew in zip(extras, extra_worlds, strict=True):
 
         def do_extra(ctx, extra=extra, ew=ew):
-            from .benchmark.report import write_report
 
             res = run_sweep(extra.config, worlds=ew, argv=argv)
             if res.db is None:
@@ -412,13 +405,7 @@ def execute(plan: Plan, argv: list[str] | None = None) -> int:
                 world_file = res.out / "world.json"
                 save_world(ew[0][1], world_file)
                 illustrate(world_file, ILLUSTRATE, extra.config.time, res.out / "illustrate")
-            write_report(
-                res.db,
-                res.out / "report",
-                config=res.out / "config.json",
-                title=f"uavbench: {extra.title}",
-                failures=[(s.experiment, s.planner, s.message) for s in res.failed_shards],
-            )
+            res.write_report(title=f"uavbench: {extra.title}")
             return {
                 "db": str(res.db),
                 "report": str(res.out / "report" / "report.md"),

@@ -107,13 +107,6 @@ def run(args: argparse.Namespace) -> int:
         + (f"; database {res.db}" if res.db else "")
     )
     if res.db is not None and not args.no_report:
-        from ..benchmark.report import write_report
-
-        report = write_report(
-            res.db,
-            res.out / "report",
-            config=res.out / "config.json",
-            failures=[(s.experiment, s.planner, s.message) for s in res.failed_shards],
-        )
+        report = res.write_report()
         print(f"report: {report}")
     return 0 if not res.failed_shards and res.db is not None else 1
