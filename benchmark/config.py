@@ -4,7 +4,8 @@ Schema (every key optional; unknown keys are errors)::
 
     planners = ["RRTstar", "InformedRRTstar", "BDIPRRTstar+greedy"]
     runs = 20                 # runs per planner and world
-    time = 1.0                # seconds per run
+    time = 1.0                # seconds per run (a safety cap when budget_checks is set)
+    budget_checks = 20000     # end each run at this many collision checks (state + segment)
     workers = 1               # worker processes
     out = "reports/bench"     # output folder
     seed = 1                  # base seed; every shard's OMPL seed derives from it
@@ -114,6 +115,7 @@ class BenchConfig:
     planners: tuple[str, ...] = DEFAULT_PLANNERS
     runs: int = 20
     time: float = 1.0
+    budget_checks: int | None = None
     workers: int = 1
     out: str = "reports/bench"
     seed: int = 1
@@ -136,6 +138,9 @@ class BenchConfig:
             v = getattr(self, key)
             if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
                 raise ConfigError(f"{key}: must be a positive number, got {v!r}")
+        b = self.budget_checks
+        if b is not None and (isinstance(b, bool) or not isinstance(b, int) or b <= 0):
+            raise ConfigError(f"budget_checks: must be a positive integer, got {b!r}")
         if not (isinstance(self.workers, int) and self.workers > 0):
             raise ConfigError(f"workers: must be a positive integer, got {self.workers!r}")
         if not isinstance(self.seed, int) or self.seed < 0:
@@ -159,6 +164,7 @@ class BenchConfig:
 _SCALARS = (
     "runs",
     "time",
+    "budget_checks",
     "workers",
     "out",
     "seed",

@@ -27,7 +27,13 @@ from typing import Any
 
 from ompl import base as ob
 
-__all__ = ["InstrumentedPlanner", "RunRecord", "parse_settings"]
+__all__ = ["STOP_REASONS", "InstrumentedPlanner", "RunRecord", "parse_settings"]
+
+#: What ended a run (the ``stopped_by`` column): the collision-check budget, OMPL's time
+#: (or memory) limit, the planner itself returning with an exact solution (first-solution
+#: planners), the planner returning without one before any limit (e.g. an invalid start),
+#: or an exception (the run is a CRASH).
+STOP_REASONS = ("budget", "time", "first_solution", "returned", "crash")
 
 
 @dataclass
@@ -40,6 +46,14 @@ class RunRecord:
     segment_checks: int = 0
     #: (time since solve start s, best cost) at each exact-solution improvement
     events: list[tuple[float, float]] = field(default_factory=list)
+    #: cumulative collision checks (state + segment) at each entry of ``events``
+    event_checks: list[int] = field(default_factory=list)
+    #: (time since solve start s, cumulative checks) sampled about every ``sample_s``
+    effort: list[tuple[float, int]] = field(default_factory=list)
+    #: one of :data:`STOP_REASONS`
+    stopped_by: str = ""
+    #: the collision-check budget the run had (None: time-limited only)
+    budget_checks: int | None = None
     first_solution_time: float = math.nan
     first_solution_length: float = math.nan
     points: list[tuple[float, ...]] = field(default_factory=list)
@@ -48,11 +62,17 @@ class RunRecord:
     planner_stats: dict[str, Any] = field(default_factory=dict)
     planner_progress: list[tuple[float, float]] = field(default_factory=list)
 
-    def improve(self, now: float, cost: float, length: float) -> None:
-        """Record an exact solution at ``now`` if it beats the best so far."""
+    @property
+    def checks(self) -> int:
+        """State + segment checks of the run (the effort a budget counts)."""
+        return self.state_checks + self.segment_checks
+
+    def improve(self, now: float, cost: float, length: float, checks: int = 0) -> None:
+        """Record an exact solution at ``now`` (after ``checks`` checks) if it is better."""
         if self.events and not cost < self.events[-1][1]:
             return
         self.events.append((now, cost))
+        self.event_checks.append(int(checks))
         if math.isnan(self.first_solution_time):
             self.first_solution_time = now
             self.first_solution_length = length
@@ -90,11 +110,24 @@ class InstrumentedPlanner(ob.Planner):
         State dimension (for copying the path out).
     """
 
-    def __init__(self, si: ob.SpaceInformation, inner: ob.Planner, checker, dim: int) -> None:
+    def __init__(
+        self,
+        si: ob.SpaceInformation,
+        inner: ob.Planner,
+        checker,
+        dim: int,
+        *,
+        budget_checks: int | None = None,
+        effort_sample_s: float = 0.05,
+    ) -> None:
         super().__init__(si, inner.getName())
+        if budget_checks is not None and not (isinstance(budget_checks, int) and budget_checks > 0):
+            raise ValueError(f"budget_checks: must be a positive integer, got {budget_checks!r}")
         self.inner = inner
         self.checker = checker
         self.dim = dim
+        self.budget_checks = budget_checks
+        self.effort_sample_s = float(effort_sample_s)
         self.record = RunRecord()
         self.is_python = hasattr(inner, "stats")
 
@@ -124,83 +157,119 @@ class InstrumentedPlanner(ob.Planner):
         self.record = RunRecord()
 
     def solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
-        rec = RunRecord()
+        rec = RunRecord(budget_checks=self.budget_checks)
         self.record = rec
         try:
-            pdef = self.getProblemDefinition()
-            opt = pdef.getOptimizationObjective()
-            clock = time.perf_counter
-            seen = [pdef.getSolutionCount()]
-
-            def note_solution(now: float) -> None:
-                if not pdef.hasExactSolution():
-                    return
-                path = pdef.getSolutionPath()
-                cost = float(path.cost(opt).value()) if opt is not None else float(path.length())
-                rec.improve(now, cost, float(path.length()))
-
-            best_cost = getattr(self.inner, "bestCost", None) if not self.is_python else None
-            if best_cost is not None and math.isfinite(best_cost().value()):
-                # a stale bound kept through clear() (AORRTC does this): watch pdef instead
-                best_cost = None
-            is_length = opt is None or "PathLength" in type(opt).__name__
-
-            def note_cost(now: float) -> None:
-                c = best_cost().value()
-                if c < math.inf:
-                    rec.improve(now, c, c if is_length else math.nan)
-
-            def terminate() -> bool:
-                if ptc():
-                    return True
-                n = pdef.getSolutionCount()
-                if n != seen[0]:
-                    seen[0] = n
-                    note_solution(clock() - t0)
-                return False
-
-            def terminate_cost() -> bool:
-                # RRT*-family planners add their solution to pdef only when solve ends;
-                # their bestCost() shows the first (and each better) solution at once
-                if ptc():
-                    return True
-                note_cost(clock() - t0)
-                return False
-
-            inner_ptc = ob.PlannerTerminationCondition(
-                terminate_cost if best_cost is not None else terminate
-            )
-            self.checker.reset_counters()
-            t0 = clock()
-            try:
-                status = self.inner.solve(inner_ptc)
-            except Exception:  # a planner must never abort the benchmark
-                rec.error = traceback.format_exc(limit=3).strip().splitlines()[-1]
-                status = ob.PlannerStatus(ob.PlannerStatus.CRASH)
-            rec.solve_time = clock() - t0
-            counts = self.checker.counters()
-            rec.state_checks = counts["state_checks"]
-            rec.segment_checks = counts["segment_checks"]
-            if best_cost is not None:
-                if pdef.hasExactSolution():
-                    note_cost(rec.solve_time)
-            elif pdef.getSolutionCount() != seen[0]:  # added as the planner returned
-                note_solution(rec.solve_time)
-            if pdef.hasSolution():
-                rec.points = _points(pdef.getSolutionPath(), self.dim)
-                rec.exact = bool(pdef.hasExactSolution())
-            if not isinstance(status, ob.PlannerStatus):
-                rec.error = rec.error or f"solve returned {type(status).__name__}"
-                status = ob.PlannerStatus(ob.PlannerStatus.CRASH)
-            err = getattr(self.inner, "last_error", None)
-            if err and not rec.error:
-                rec.error = str(err)
-            rec.status = str(status)
-            return status
+            return self._solve(ptc, rec)
         except Exception:
             rec.error = traceback.format_exc(limit=3).strip().splitlines()[-1]
             rec.status = "Crash"
+            rec.stopped_by = "crash"
             return ob.PlannerStatus(ob.PlannerStatus.CRASH)
+
+    def _solve(self, ptc: ob.PlannerTerminationCondition, rec: RunRecord) -> ob.PlannerStatus:
+        pdef = self.getProblemDefinition()
+        opt = pdef.getOptimizationObjective()
+        checker = self.checker
+        clock = time.perf_counter
+        seen = [pdef.getSolutionCount()]
+        # a budget of None never binds: compare against a count no run reaches
+        budget = self.budget_checks if self.budget_checks is not None else 1 << 62
+        sample_s = self.effort_sample_s
+        next_sample = [sample_s]
+        stop = [""]
+
+        def checks() -> int:
+            return checker.state_checks + checker.segment_checks
+
+        def note_solution(now: float) -> None:
+            if not pdef.hasExactSolution():
+                return
+            path = pdef.getSolutionPath()
+            cost = float(path.cost(opt).value()) if opt is not None else float(path.length())
+            rec.improve(now, cost, float(path.length()), checks())
+
+        best_cost = getattr(self.inner, "bestCost", None) if not self.is_python else None
+        if best_cost is not None and math.isfinite(best_cost().value()):
+            # a stale bound kept through clear() (AORRTC does this): watch pdef instead
+            best_cost = None
+        is_length = opt is None or "PathLength" in type(opt).__name__
+
+        def limits(now: float) -> bool:
+            """The run's limits, checked once per inner iteration (budget first)."""
+            n = checker.state_checks + checker.segment_checks
+            if n >= budget:
+                stop[0] = stop[0] or "budget"
+                return True
+            if ptc():
+                stop[0] = stop[0] or "time"
+                return True
+            if now >= next_sample[0]:
+                rec.effort.append((now, n))
+                next_sample[0] = now + sample_s
+            return False
+
+        def terminate() -> bool:
+            now = clock() - t0
+            if limits(now):
+                return True
+            n = pdef.getSolutionCount()
+            if n != seen[0]:
+                seen[0] = n
+                note_solution(now)
+            return False
+
+        def terminate_cost() -> bool:
+            # RRT*-family planners add their solution to pdef only when solve ends;
+            # their bestCost() shows the first (and each better) solution at once
+            now = clock() - t0
+            if limits(now):
+                return True
+            c = best_cost().value()
+            if c < math.inf:
+                rec.improve(now, c, c if is_length else math.nan, checks())
+            return False
+
+        inner_ptc = ob.PlannerTerminationCondition(
+            terminate_cost if best_cost is not None else terminate
+        )
+        checker.reset_counters()
+        t0 = clock()
+        try:
+            status = self.inner.solve(inner_ptc)
+        except Exception:  # a planner must never abort the benchmark
+            rec.error = traceback.format_exc(limit=3).strip().splitlines()[-1]
+            status = ob.PlannerStatus(ob.PlannerStatus.CRASH)
+        rec.solve_time = clock() - t0
+        rec.state_checks = checker.state_checks
+        rec.segment_checks = checker.segment_checks
+        rec.effort.append((rec.solve_time, rec.checks))
+        if best_cost is not None:
+            if pdef.hasExactSolution():
+                c = best_cost().value()
+                if c < math.inf:
+                    rec.improve(rec.solve_time, c, c if is_length else math.nan, rec.checks)
+        elif pdef.getSolutionCount() != seen[0]:  # added as the planner returned
+            note_solution(rec.solve_time)
+        if pdef.hasSolution():
+            rec.points = _points(pdef.getSolutionPath(), self.dim)
+            rec.exact = bool(pdef.hasExactSolution())
+        if not isinstance(status, ob.PlannerStatus):
+            rec.error = rec.error or f"solve returned {type(status).__name__}"
+            status = ob.PlannerStatus(ob.PlannerStatus.CRASH)
+        err = getattr(self.inner, "last_error", None)
+        if err and not rec.error:
+            rec.error = str(err)
+        if rec.error is None and status == ob.PlannerStatus.CRASH:
+            rec.error = f"{self.inner.getName()} returned CRASH without saying why"
+        rec.status = str(status)
+        if rec.error is not None:
+            rec.stopped_by = "crash"
+        elif stop[0]:
+            rec.stopped_by = stop[0]
+        else:
+            rec.stopped_by = "first_solution" if rec.exact else "returned"
+        return status
 
     # Harness helpers ----------------------------------------------------------------
     def collect(self) -> None:

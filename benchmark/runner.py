@@ -123,13 +123,15 @@ def _shard_spec(
         "params": cfg.params.get(planner, {}),
         "runs": cfg.runs,
         "time": cfg.time,
+        "budget_checks": cfg.budget_checks,
         "memory_mb": cfg.memory_mb,
         "goal_tolerance": cfg.goal_tolerance,
         "checker": cfg.checker,
         "progress_interval": cfg.progress_interval,
         "simplify": cfg.simplify,
         "ompl_seed": _shard_seed(cfg.seed, experiment, planner),
-        "experiment_parameters": _experiment_parameters(world, spec),
+        "experiment_parameters": _experiment_parameters(world, spec)
+        + ([("budget_checks", "INTEGER", cfg.budget_checks)] if cfg.budget_checks else []),
     }
     s["spec_hash"] = hashlib.sha256(json.dumps(s, sort_keys=True).encode()).hexdigest()[:16]
     s["log"] = str(log)

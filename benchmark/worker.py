@@ -109,7 +109,14 @@ def run_shard(spec: dict[str, Any]) -> None:
         registry.apply_params(inner, params)
     if spec["planner"] != base:
         inner.setName(spec["planner"])  # the variant's label is its name in the log
-    wrapped = InstrumentedPlanner(problem.si, inner, problem.checker, world.dim)
+    wrapped = InstrumentedPlanner(
+        problem.si,
+        inner,
+        problem.checker,
+        world.dim,
+        budget_checks=spec.get("budget_checks"),
+        effort_sample_s=spec["progress_interval"],
+    )
     records: list[RunRecord] = []
     extra: list[dict[str, Any]] = []
 
@@ -178,6 +185,7 @@ def run_shard(spec: dict[str, Any]) -> None:
                 col = "planner " + col
             row[col] = value
         row["crashed BOOLEAN"] = rec.error is not None
+        row["stopped by VARCHAR(16)"] = rec.stopped_by or "crash"
         for key, value in row.items():
             run[key] = _fmt(value)
     pe.common["language"] = entry.language

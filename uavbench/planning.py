@@ -15,6 +15,7 @@ from ompl import geometric as og
 from ompl import util as ou
 
 from .benchmark.collision import ExactChecker
+from .benchmark.instrument import InstrumentedPlanner
 from .benchmark.ompl_setup import DEFAULT_GOAL_TOLERANCE_M, build_problem, path_points, quiet_ompl
 from .benchmark.world import CylinderWorld
 from .planners import registry
@@ -54,6 +55,9 @@ class PlanResult:
     planning_time_s: float
     state_checks: int
     segment_checks: int
+    stopped_by: str
+    budget_checks: int | None
+    first_solution_time_s: float | None
     world: str
     world_name: str
     dim: int
@@ -92,6 +96,7 @@ def plan_once(
     goal_tolerance: float = DEFAULT_GOAL_TOLERANCE_M,
     world_label: str | None = None,
     keep_planner: bool = False,
+    budget_checks: int | None = None,
 ):
     """Plan once and verify the result exactly.
 
@@ -117,13 +122,15 @@ def plan_once(
         applied["seed"] = planner_seed
     if params:
         applied.update(registry.apply_params(planner, params))
-    problem.ss.setPlanner(planner)
+    wrapped = InstrumentedPlanner(
+        problem.si, planner, problem.checker, world.dim, budget_checks=budget_checks
+    )
+    problem.ss.setPlanner(wrapped)
     problem.ss.setup()
-    problem.checker.reset_counters()
     t0 = time.perf_counter()
     status = problem.ss.solve(float(time_s))
     wall = time.perf_counter() - t0
-    counts = problem.checker.counters()
+    rec = wrapped.record
     solved = bool(problem.ss.haveExactSolutionPath())
     points: list[tuple[float, ...]] = []
     if problem.ss.haveSolutionPath():
@@ -153,8 +160,13 @@ def plan_once(
         waypoints=[list(map(float, p)) for p in points],
         length_m=_polyline_length(points) if points else None,
         planning_time_s=wall,
-        state_checks=counts["state_checks"],
-        segment_checks=counts["segment_checks"],
+        state_checks=rec.state_checks,
+        segment_checks=rec.segment_checks,
+        stopped_by=rec.stopped_by,
+        budget_checks=budget_checks,
+        first_solution_time_s=(
+            rec.first_solution_time if math.isfinite(rec.first_solution_time) else None
+        ),
         world=world_label or world.name,
         world_name=world.name,
         dim=world.dim,
@@ -167,7 +179,7 @@ def plan_once(
         goal_appended=appended,
         params=applied,
         planner_stats=stats,
-        error=error,
+        error=error or rec.error,
     )
     if keep_planner:
         return result, planner, problem

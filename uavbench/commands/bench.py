@@ -41,6 +41,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--planners", type=_csv, help="comma-separated registry names")
     p.add_argument("--runs", type=positive_int, help="runs per planner and world")
     p.add_argument("--time", type=positive_float, help="time limit per run, seconds")
+    p.add_argument(
+        "--budget-checks",
+        type=positive_int,
+        metavar="N",
+        help="end each run at N collision checks (state + segment); --time stays a safety cap",
+    )
     p.add_argument("--workers", type=positive_int, help="worker processes")
     p.add_argument("--out", help="output folder (rerun with the same folder to resume)")
     p.add_argument("--seed", type=nonneg_int, help="base seed for every shard's RNG")
@@ -71,6 +77,7 @@ def config_from_args(args: argparse.Namespace):
         planners=args.planners,
         runs=args.runs,
         time=args.time,
+        budget_checks=args.budget_checks,
         workers=args.workers,
         out=args.out,
         seed=args.seed,

@@ -11,6 +11,7 @@ from ._common import (
     nonneg_int,
     parse_params,
     positive_float,
+    positive_int,
     world_from_args,
     world_label,
     write_json,
@@ -24,6 +25,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--planner", required=True, help="registry name, X+greedy, or module:Class")
     p.add_argument("--time", type=positive_float, required=True, help="time limit, seconds")
     p.add_argument("--planner-seed", type=nonneg_int, help="seed for OMPL's RNG and our planners")
+    p.add_argument(
+        "--budget-checks",
+        type=positive_int,
+        metavar="N",
+        help="end the run at N collision checks (state + segment); --time stays a safety cap",
+    )
     p.add_argument(
         "--param",
         action="append",
@@ -58,6 +65,7 @@ def run(args: argparse.Namespace) -> int:
             goal_tolerance=args.goal_tolerance,
             world_label=label,
             keep_planner=plot is not None,
+            budget_checks=args.budget_checks,
         )
     if plot is not None:
         res, planner, problem = res
@@ -71,5 +79,6 @@ def run(args: argparse.Namespace) -> int:
     write_json(out, res.to_dict())
     state = "solved" if res.solved else "no exact solution"
     length = f", {res.length_m:.2f} m" if res.length_m is not None else ""
-    print(f"{res.planner}: {state} in {res.planning_time_s:.3f} s{length} -> {out}")
+    effort = f", {res.state_checks + res.segment_checks} checks, stopped by {res.stopped_by}"
+    print(f"{res.planner}: {state} in {res.planning_time_s:.3f} s{length}{effort} -> {out}")
     return 0 if res.solved else 1
