@@ -15,7 +15,15 @@ from typing import Any
 
 import numpy as np
 
-from .benchmark import report as rpt
+from .benchmark.document import Report
+from .benchmark.results import load_runs, planner_order
+from .benchmark.tables import (
+    SUMMARY_HEADER,
+    comparison_table,
+    fmt_number,
+    methods_paragraph,
+    summary_rows,
+)
 
 __all__ = ["PAPER", "write_index"]
 
@@ -40,13 +48,13 @@ def _load(p: Path) -> Any:
 
 
 def _g(x: Any, digits: int = 3) -> str:
-    """Numbers as in the benchmark report (``report._f``); None, bools and text too."""
+    """Numbers as in the benchmark report (:func:`fmt_number`); None, bools and text too."""
     if x is None:
         return "–"
     if isinstance(x, bool):
         return "yes" if x else "no"
     if isinstance(x, int | float):
-        return rpt._f(float(x), digits)
+        return fmt_number(float(x), digits)
     return str(x)
 
 
@@ -276,14 +284,14 @@ def _extra_section(doc, out: Path, name: str, info: dict) -> list[Ratio]:
     if not db.exists():
         return []
     ratios: list[Ratio] = []
-    runs = rpt.load_runs(db)
+    runs = load_runs(db)
     doc.h(info.get("title", name))
     rel = Path(info["report"])
     doc.p(f"Full statistical report: `{rel}`; database `{db.relative_to(out)}`.")
-    planners = rpt._planner_order(runs)
+    planners = planner_order(runs)
     experiments = list(dict.fromkeys(runs["experiment"]))
     if name == "paper_2d":
-        doc.table(rpt.SUMMARY_HEADER, rpt._summary_rows(runs, planners))
+        doc.table(SUMMARY_HEADER, summary_rows(runs, planners))
         ratios = paper_rows_2d(runs)
         if ratios:
             doc.table(PAPER_HEADER, _cells(ratios))
@@ -311,7 +319,7 @@ def _extra_section(doc, out: Path, name: str, info: dict) -> list[Ratio]:
             )
         doc.table(header, rows)
     else:
-        doc.table(rpt.SUMMARY_HEADER, rpt._summary_rows(runs, planners))
+        doc.table(SUMMARY_HEADER, summary_rows(runs, planners))
     slug = (
         "pooled"
         if len(experiments) > 1
@@ -333,7 +341,7 @@ def write_index(out: str | Path) -> Path:
     bench = out / (status.get("bench_out") or "bench")  # relative to out (absolute kept)
     db = bench / "benchmark.db"
     config = _load(bench / "config.json")
-    doc = rpt.Report("uavbench: dense-cylinder UAV planning, trajectory and tracking")
+    doc = Report("uavbench: dense-cylinder UAV planning, trajectory and tracking")
 
     doc.h("What ran")
     doc.table(
@@ -351,12 +359,12 @@ def write_index(out: str | Path) -> Path:
     runs = main_runs = None
     traj = None
     if db.exists():
-        runs = rpt.load_runs(db)
+        runs = load_runs(db)
         experiment = status.get("experiment") or runs["experiment"].iloc[0]
         r = main_runs = runs[runs["experiment"] == experiment]
-        planners = rpt._planner_order(r)
+        planners = planner_order(r)
         doc.h(f"Benchmark on {experiment}")
-        doc.p(rpt._methods(config, r))
+        doc.p(methods_paragraph(config, r))
         row = r.iloc[0]
         doc.p(
             f"Straight line {float(row.get('straight_line', math.nan)):.2f} m; best path any "
@@ -364,7 +372,7 @@ def write_index(out: str | Path) -> Path:
             f"`{(bench / 'report' / 'report.md').relative_to(out)}` (HTML beside it), "
             f"database `{db.relative_to(out)}` (opens in Planner Arena)."
         )
-        doc.table(rpt.SUMMARY_HEADER, rpt._summary_rows(r, planners))
+        doc.table(SUMMARY_HEADER, summary_rows(r, planners))
         slug = "".join(ch if ch.isalnum() else "_" for ch in experiment)
         for name, caption in (
             ("success", "Success rate with Wilson 95 % intervals"),
@@ -378,7 +386,7 @@ def write_index(out: str | Path) -> Path:
             if png.exists():
                 doc.image(png, caption)
         doc.h("Pairwise comparisons: final length", 3)
-        doc.table(["planner"] + planners, rpt._comparison_table(r, planners, "length"))
+        doc.table(["planner"] + planners, comparison_table(r, planners, "length"))
         ratios = paper_rows_3d(r)
         compared += [x for x in ratios if isinstance(x, Ratio)]
         if ratios:

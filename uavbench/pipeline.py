@@ -293,7 +293,7 @@ def execute(plan: Plan, argv: list[str] | None = None) -> int:
         return {"db": str(res.db), "report": str(res.out / "report" / "report.md")}
 
     def do_select(ctx):
-        from .benchmark.report import load_runs
+        from .benchmark.results import load_runs
         from .benchmark.select import median_run, pick_winner, run_path
 
         runs = load_runs(ctx["sweep"].db)
@@ -422,7 +422,7 @@ def execute(plan: Plan, argv: list[str] | None = None) -> int:
             st.status, st.message = "failed", f"{type(exc).__name__}: {exc}"
         st.seconds = time.perf_counter() - t0
         print(f"[extra:{extra.name}] {st.status} ({st.seconds:.1f} s)", flush=True)
-    from .benchmark.report import compact_png
+    from .benchmark.document import compact_png
     from .index import write_index
 
     for png in out.rglob("*.png"):  # the rooms' figures, made small for the index

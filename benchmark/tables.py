@@ -1,0 +1,176 @@
+"""Tables of a benchmark report: summaries, pairwise comparisons, the methods paragraph.
+
+Numbers are formatted once here (:func:`fmt_number`) for every report and index.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from . import stats
+
+__all__ = [
+    "SUMMARY_HEADER",
+    "comparison_table",
+    "fmt_number",
+    "mean_sd",
+    "median_iqr",
+    "methods_paragraph",
+    "summary_rows",
+]
+
+
+def fmt_number(x: float, digits: int = 3) -> str:
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "–"
+    if math.isinf(x):
+        return "∞"
+    return f"{x:.{digits}g}" if abs(x) < 10**digits else f"{x:.0f}"
+
+
+def mean_sd(v: np.ndarray, digits: int = 3) -> str:
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return "–"
+    sd = float(v.std(ddof=1)) if v.size > 1 else 0.0
+    return f"{fmt_number(float(v.mean()), digits)} ± {fmt_number(sd, 2)}"
+
+
+def median_iqr(v: np.ndarray, digits: int = 3) -> str:
+    """Median [IQR] over all runs; failures count as +inf (censored)."""
+    if v.size == 0:
+        return "–"
+    q = np.percentile(v, [25, 50, 75]) if np.isfinite(v).all() else _inf_percentiles(v)
+    return f"{fmt_number(q[1], digits)} [{fmt_number(q[0], digits)}–{fmt_number(q[2], digits)}]"
+
+
+def _inf_percentiles(v: np.ndarray) -> list[float]:
+    s = np.sort(v)
+    return [float(s[min(len(s) - 1, int(round(p * (len(s) - 1))))]) for p in (0.25, 0.5, 0.75)]
+
+
+def summary_rows(runs: pd.DataFrame, planners: list[str]) -> list[list[Any]]:
+    rows = []
+    for p in planners:
+        r = runs[runs["planner"] == p]
+        k, n = int(r["ok"].sum()), len(r)
+        lo, hi = stats.wilson_interval(k, n)
+        tf = r["t_first"].to_numpy(float)
+        ln = r["length"].to_numpy(float)
+        rel = r["rel_best"].to_numpy(float)
+        rows.append(
+            [
+                p,
+                r["language"].iloc[0] if n else "",
+                f"{k}/{n}",
+                f"{k / n:.0%} [{lo:.0%}–{hi:.0%}]" if n else "–",
+                mean_sd(tf),
+                median_iqr(tf),
+                mean_sd(ln, 4),
+                median_iqr(ln, 4),
+                median_iqr(rel, 4),
+                median_iqr(r["rel_straight"].to_numpy(float), 4) if "rel_straight" in r else "–",
+                median_iqr(r["state_checks"].to_numpy(float)) if "state_checks" in r else "–",
+                median_iqr(r["segment_checks"].to_numpy(float)) if "segment_checks" in r else "–",
+            ]
+        )
+    return rows
+
+
+SUMMARY_HEADER = [
+    "planner",
+    "code",
+    "solved",
+    "success [95 % CI]",
+    "t first (s) mean ± sd",
+    "t first (s) median [IQR]",
+    "length (m) mean ± sd",
+    "length (m) median [IQR]",
+    "length / best known",
+    "length / straight",
+    "state checks",
+    "segment checks",
+]
+
+
+def comparison_table(runs: pd.DataFrame, planners: list[str], column: str) -> list[list[str]]:
+    samples = {p: runs.loc[runs["planner"] == p, column].to_numpy(float) for p in planners}
+    comps = {(c.a, c.b): c for c in stats.compare_all(samples)}
+    rows = []
+    for a in planners:
+        row = [a]
+        for b in planners:
+            if a == b:
+                row.append("·")
+                continue
+            c = comps.get((a, b))
+            if c is None:
+                row.append("–")
+                continue
+            mark = {"better": "better", "worse": "worse", "no difference": "≈"}[c.verdict]
+            row.append(f"{mark} (A={c.a12:.2f}, p={c.p_holm:.2g})")
+        rows.append(row)
+    return rows
+
+
+def methods_paragraph(config: dict[str, Any] | None, runs: pd.DataFrame) -> str:
+    langs = runs.groupby("planner")["language"].first()
+    py = [p for p, lang in langs.items() if "Python" in lang]
+    cpp = [p for p, lang in langs.items() if "Python" not in lang]
+    parts = []
+    if config:
+        b = config.get("bench", {})
+        cpu = config.get("cpu", {})
+        ver = config.get("versions", {})
+        workers = b.get("workers", 1)
+        usable = cpu.get("usable_cores") or cpu.get("logical_cores") or 1
+        shared = (
+            f"{workers} worker processes on {usable} usable cores: "
+            + ("workers did not share cores" if workers <= usable else "workers shared cores")
+            + " (other load on the machine is not controlled)"
+        )
+        git = config.get("git") or {}
+        parts.append(
+            f"Each planner ran {b.get('runs')} times per world with a {b.get('time')} s limit "
+            f"inside OMPL's own `ompl.tools.Benchmark` (ompl {ver.get('ompl', '?')}), one "
+            f"worker process per (world, planner) shard; {shared}. "
+            f"CPU: {cpu.get('model', 'unknown')}; Python {cpu.get('python', '?')}; "
+            f"uavbench {ver.get('uavbench', '?')}"
+            + (
+                f" at git {git.get('commit', '')[:10]}{' (dirty)' if git.get('dirty') else ''}"
+                if git
+                else ""
+            )
+            + f". Collision checker: {b.get('checker', 'exact')} (exact analytic segment checks); "
+            f"goal tolerance {b.get('goal_tolerance')} m; OMPL path simplification "
+            f"{'on' if b.get('simplify') else 'off'}. Base seed {b.get('seed')}; each shard's "
+            "OMPL seed is derived from it and recorded in config.json, and "
+            f"`{config.get('rerun', 'uavbench bench --config config.json')}` reruns the sweep."
+        )
+    parts.append(
+        "Which code ran where: "
+        + (f"C++ (OMPL built-ins): {', '.join(cpp)}. " if cpp else "")
+        + (
+            f"Python (our `ob.Planner` subclasses, incl. greedy post-processing): {', '.join(py)}. "
+            if py
+            else ""
+        )
+        + "All collision checks, for every planner, run in the same Python checker called "
+        "from OMPL, so the counts of state and segment checks, samples and tree nodes are "
+        "hardware-independent and directly comparable across planners; wall times are not: "
+        "a Python planner pays a higher per-operation cost than a C++ one. Every planner "
+        "ran inside a thin timing wrapper that stamps each new best solution to within one "
+        "planner iteration (first-solution times are exact, not on OMPL's 50 ms grid)."
+    )
+    parts.append(
+        "Statistics: success rates with Wilson 95 % intervals; a failed run counts as +inf "
+        "time and length (censored, never dropped); medians with order-statistic 95 % "
+        "bands; pairwise two-sided Mann–Whitney U tests with Holm correction (family-wise "
+        f"α = {stats.ALPHA}) and Vargha–Delaney A12 (A < 0.5: the row planner tends to be "
+        "lower, i.e. better)."
+    )
+    return "\n\n".join(parts)
