@@ -13,7 +13,16 @@ import sqlite3
 import numpy as np
 import pandas as pd
 
-__all__ = ["cost_curves", "load_progress", "load_runs", "planner_order", "settings_dict"]
+__all__ = [
+    "at_effort",
+    "cost_curves",
+    "default_effort",
+    "has_effort_progress",
+    "load_progress",
+    "load_runs",
+    "planner_order",
+    "settings_dict",
+]
 
 
 def settings_dict(settings: str) -> dict[str, str]:
@@ -47,7 +56,9 @@ def load_runs(db: str | os.PathLike) -> pd.DataFrame:
         suffixes=("", "_cfg"),
     )
     keep = ["id", "name", "timelimit"] + [
-        c for c in ("straight_line", "world_seed", "cylinders", "dimension") if c in exps
+        c
+        for c in ("straight_line", "world_seed", "cylinders", "dimension", "budget_checks")
+        if c in exps
     ]
     runs = runs.merge(
         exps[keep].rename(columns={"id": "eid", "name": "experiment"}),
@@ -56,6 +67,8 @@ def load_runs(db: str | os.PathLike) -> pd.DataFrame:
     )
     ok = runs["solved"].fillna(0).astype(int).astype(bool)
     runs["ok"] = ok
+    if "checks" not in runs and {"state_checks", "segment_checks"} <= set(runs):
+        runs["checks"] = runs["state_checks"] + runs["segment_checks"]
     fst = runs.get("first_solution_time")
     t_first = fst.where(fst.notna(), runs["time"]) if fst is not None else runs["time"]
     runs["t_first"] = np.where(ok, t_first.astype(float), np.inf)
@@ -69,32 +82,102 @@ def load_runs(db: str | os.PathLike) -> pd.DataFrame:
 
 
 def load_progress(db: str | os.PathLike) -> pd.DataFrame:
+    """Progress rows: ``runid``, ``time`` (s), ``best_cost`` and, where recorded, ``checks``
+    (cumulative collision checks of the run at that time)."""
     with sqlite3.connect(db) as conn:
         cols = [r[1] for r in conn.execute("PRAGMA table_info(progress)")]
         if "best_cost" not in cols:
             return pd.DataFrame(columns=["runid", "time", "best_cost"])
-        return pd.read_sql("SELECT runid, time, best_cost FROM progress", conn)
+        want = [c for c in ("runid", "time", "best_cost", "checks") if c in cols]
+        return pd.read_sql(f"SELECT {', '.join(want)} FROM progress", conn)
 
 
-def cost_curves(runs: pd.DataFrame, progress: pd.DataFrame, grid: np.ndarray) -> np.ndarray:
-    """Best cost of each run (rows) at each grid time (columns); inf before a solution.
+def has_effort_progress(progress: pd.DataFrame) -> bool:
+    """True if the progress rows carry cumulative check counts (cost against effort)."""
+    return "checks" in progress and bool(progress["checks"].notna().any())
 
-    A run's last recorded cost holds after it stops (a first-solution planner keeps its
-    path); a run with no solution stays at inf.
+
+def cost_curves(
+    runs: pd.DataFrame, progress: pd.DataFrame, grid: np.ndarray, axis: str = "time"
+) -> np.ndarray:
+    """Best cost of each run (rows) at each grid point (columns); inf before a solution.
+
+    ``axis`` is ``"time"`` (grid in seconds) or ``"checks"`` (grid in cumulative collision
+    checks, needs :func:`has_effort_progress`). A run's last recorded cost holds after it
+    stops (a first-solution planner keeps its path); a run with no solution stays at inf.
     """
+    if axis not in ("time", "checks"):
+        raise ValueError(f"axis: must be 'time' or 'checks', got {axis!r}")
     out = np.full((len(runs), grid.size), np.inf)
-    by_run = {rid: g.sort_values("time") for rid, g in progress.groupby("runid")}
+    rows = progress.dropna(subset=[axis]) if axis == "checks" else progress
+    by_run = {rid: g.sort_values(["time"]) for rid, g in rows.groupby("runid")}
     for i, rid in enumerate(runs["id"].to_numpy()):
         g = by_run.get(rid)
         if g is None:
             continue
-        t = g["time"].to_numpy(float)
+        x = np.maximum.accumulate(g[axis].to_numpy(float))
         c = g["best_cost"].to_numpy(float)
         c = np.where(np.isnan(c), np.inf, c)
         c = np.minimum.accumulate(c)
-        idx = np.searchsorted(t, grid, side="right") - 1
+        idx = np.searchsorted(x, grid, side="right") - 1
         valid = idx >= 0
         out[i, valid] = c[idx[valid]]
+    return out
+
+
+def default_effort(runs: pd.DataFrame) -> int | None:
+    """The effort (checks) at which equal-effort tables compare planners by default.
+
+    The sweep's budget where it had one. Otherwise (a time-limited sweep) the smallest,
+    over planners whose runs mostly went to the time limit, of their median checks per
+    run: an effort every such planner typically reached. None if no run recorded checks.
+    """
+    if "budget_checks" in runs and runs["budget_checks"].notna().any():
+        return int(runs["budget_checks"].dropna().min())
+    if "checks" not in runs or not runs["checks"].notna().any():
+        return None
+    if "stopped_by" in runs:
+        timed = runs[runs["stopped_by"] == "time"]
+        counts = timed.groupby("planner").size()
+        totals = runs.groupby("planner").size()
+        keep = [p for p in counts.index if counts[p] >= 0.5 * totals[p]]
+        med = timed[timed["planner"].isin(keep)].groupby("planner")["checks"].median()
+        if len(med):
+            return int(med.min())
+    return int(runs["checks"].max())
+
+
+def at_effort(runs: pd.DataFrame, progress: pd.DataFrame, effort: int) -> pd.DataFrame:
+    """``runs`` as they stood after ``effort`` collision checks (equal-effort comparison).
+
+    ``ok`` becomes "an exact solution was found within ``effort`` checks", ``length`` the
+    best cost by then (inf if none; path length is the objective), ``rel_best`` and
+    ``rel_straight`` follow, and ``t_first`` keeps the time to first solution only for
+    runs solved by then. ``checks_first`` is the checks to first solution (inf if none by
+    ``effort``). Needs :func:`has_effort_progress`.
+    """
+    if not has_effort_progress(progress):
+        raise ValueError("the database's progress rows carry no check counts")
+    out = runs.copy()
+    cost = cost_curves(out, progress, np.array([float(effort)]), axis="checks")[:, 0]
+    first = (
+        progress.dropna(subset=["checks", "best_cost"])
+        .sort_values("time")
+        .groupby("runid")["checks"]
+        .first()
+    )
+    checks_first = out["id"].map(first).to_numpy(float)
+    ok = np.isfinite(cost) & out["ok"].to_numpy(bool)
+    out["ok"] = ok
+    out["length"] = np.where(ok, cost, np.inf)
+    out["t_first"] = np.where(ok, out["t_first"].to_numpy(float), np.inf)
+    out["checks_first"] = np.where(ok & (checks_first <= effort), checks_first, np.inf)
+    best = out[ok].groupby("experiment")["length"].min()
+    out["best_known"] = out["experiment"].map(best)
+    out["rel_best"] = out["length"] / out["best_known"]
+    if "straight_line" in out:
+        out["rel_straight"] = out["length"] / out["straight_line"].astype(float)
+    out["effort"] = int(effort)
     return out
 
 

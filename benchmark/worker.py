@@ -69,20 +69,38 @@ def _column(key: str, value: Any) -> str:
 
 
 def _progress_rows(rec: RunRecord, interval: float, horizon: float) -> list[dict[str, str]]:
-    """Best cost over time: every improvement (exact times) plus a regular grid."""
-    events = rec.planner_progress or rec.events
-    events = sorted((float(t), float(c)) for t, c in events if math.isfinite(t))
+    """Best cost and cumulative checks over time: every improvement (exact times) plus a grid.
+
+    ``checks`` at a row is the run's state + segment checks at the first moment at or
+    after the row's time that the wrapper sampled them (at each improvement it saw, about
+    every ``interval``, and at the end): exact at the wrapper's own improvement rows, and
+    otherwise an upper bound, so "cost c by N checks" never flatters a planner.
+    """
+    events = sorted(
+        (float(t), float(c)) for t, c in [*rec.events, *rec.planner_progress] if math.isfinite(t)
+    )
+    stamped = zip(rec.events, rec.event_checks, strict=False)
+    samples = sorted(
+        [(0.0, 0), *((float(t), int(n)) for t, n in rec.effort)]
+        + [(float(t), int(n)) for (t, _), n in stamped]
+    )
+    final = samples[-1][1] if samples else rec.checks
     times = {round(i * interval, 9) for i in range(int(horizon / interval) + 1)}
     times.update(round(t, 9) for t, _ in events)
+    if math.isfinite(rec.solve_time):  # the run's end: its final effort
+        times.add(round(rec.solve_time, 9))
     rows = []
     best = math.inf
-    k = 0
+    k = m = 0
     for t in sorted(times):
         while k < len(events) and events[k][0] <= t + _TIME_EPS:
             best = min(best, events[k][1])
             k += 1
+        while m < len(samples) and samples[m][0] < t - _TIME_EPS:
+            m += 1
+        checks = samples[m][1] if m < len(samples) else final
         cost = _fmt(best) if math.isfinite(best) else ""
-        rows.append({"best cost REAL": cost, "time REAL": repr(t)})
+        rows.append({"best cost REAL": cost, "checks INTEGER": str(checks), "time REAL": repr(t)})
     return rows
 
 
@@ -191,7 +209,7 @@ def run_shard(spec: dict[str, Any]) -> None:
     pe.common["language"] = entry.language
     for key, value in sorted(wrapped.settings().items()):
         pe.common[key] = _fmt(value)
-    pe.progressPropertyNames = ["best cost REAL", "time REAL"]
+    pe.progressPropertyNames = ["best cost REAL", "checks INTEGER", "time REAL"]
     pe.runsProgressData = [
         _progress_rows(records[j], spec["progress_interval"], max(records[j].solve_time, 0.0))
         if j < len(records)
