@@ -141,19 +141,30 @@ def fig_cost_time(
     title: str,
     *,
     relative: bool,
+    axis: str = "time",
 ) -> Path:
-    """Median best cost over time with a 95 % order-statistic band; fraction solved below."""
+    """Median best cost with a 95 % order-statistic band; fraction solved below.
+
+    ``axis="time"``: against seconds since the run started; ``axis="checks"``: against
+    the run's cumulative collision checks (hardware-independent effort).
+    """
     import matplotlib.pyplot as plt
 
-    tmax = float(runs["timelimit"].max())
-    grid = np.geomspace(1e-3, tmax * 1.05, 120)
+    if axis == "checks":
+        top = float(progress["checks"].max()) if len(progress) else 1.0
+        solved = progress.loc[progress["best_cost"].notna() & (progress["checks"] > 0), "checks"]
+        low = 0.5 * float(solved.min()) if len(solved) else 1.0
+        grid = np.geomspace(max(low, 1.0), max(top, 10.0) * 1.05, 120)
+    else:
+        tmax = float(runs["timelimit"].max())
+        grid = np.geomspace(1e-3, tmax * 1.05, 120)
     fig, (ax, ax2) = plt.subplots(
         2, 1, figsize=(7.5, 5.0), sharex=True, gridspec_kw={"height_ratios": [3, 1]}
     )
     col = planner_colors(planners)
     for p in planners:
         r = runs[runs["planner"] == p]
-        curves = cost_curves(r, progress, grid)
+        curves = cost_curves(r, progress, grid, axis=axis)
         if relative:
             curves = curves / r["best_known"].to_numpy(float)[:, None]
         med = np.empty(grid.size)
@@ -172,11 +183,12 @@ def fig_cost_time(
     ax.legend(fontsize=7, loc="upper right")
     ax2.set_ylabel("solved")
     ax2.set_ylim(0, 1.05)
-    ax2.set_xlabel("time (s)")
+    ax2.set_xlabel("time (s)" if axis == "time" else "collision checks (state + segment)")
     return save_figure(fig, path)
 
 
 EFFORT_COLUMNS = [
+    ("checks", "collision checks (state + segment)"),
     ("state_checks", "state checks"),
     ("segment_checks", "segment checks"),
     ("samples", "samples drawn"),

@@ -28,8 +28,24 @@ import pandas as pd
 
 from .document import Report, compact_png
 from .figures import fig_box, fig_cost_time, fig_ecdf, fig_effort, fig_sampling, fig_success
-from .results import load_progress, load_runs, planner_order
-from .tables import SUMMARY_HEADER, comparison_table, methods_paragraph, summary_rows
+from .results import (
+    at_effort,
+    has_effort_progress,
+    load_progress,
+    load_runs,
+    planner_order,
+    resolve_effort,
+)
+from .tables import (
+    ENDINGS_HEADER,
+    ENDINGS_NOTE,
+    SUMMARY_HEADER,
+    comparison_table,
+    crash_messages,
+    endings_rows,
+    methods_paragraph,
+    summary_rows,
+)
 
 __all__ = ["Report", "compact_png", "load_progress", "load_runs", "write_report"]
 
@@ -41,8 +57,18 @@ def write_report(
     config: str | os.PathLike | dict | None = None,
     failures: list[tuple[str, str, str]] | None = None,
     title: str = "uavbench benchmark report",
+    effort: int | str | None = None,
 ) -> Path:
-    """Write ``report.md``, ``report.html`` and PNG figures into ``out_dir``."""
+    """Write ``report.md``, ``report.html`` and PNG figures into ``out_dir``.
+
+    Parameters
+    ----------
+    effort : None, "auto" or int
+        None: the tables compare runs as they ended (time limit, budget or first
+        solution). An int N, or ``"auto"`` (:func:`.results.default_effort`): the tables
+        compare every run as it stood after N collision checks (equal effort). The
+        methods paragraph says which one was used; the figures show both axes.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -54,11 +80,13 @@ def write_report(
         cfg = json.loads(p.read_text()) if p.exists() else None
     runs = load_runs(db)
     progress = load_progress(db)
+    effort_n = resolve_effort(effort, runs, progress)
+    tables = at_effort(runs, progress, effort_n) if effort_n is not None else runs
     planners = planner_order(runs)
     experiments = list(dict.fromkeys(runs["experiment"]))
     rep = Report(title)
     rep.h("Methods")
-    rep.p(methods_paragraph(cfg, runs))
+    rep.p(methods_paragraph(cfg, runs, effort=effort_n))
     if failures:
         rep.h("Incomplete")
         rep.p(
@@ -66,31 +94,43 @@ def write_report(
             "missing from the database and the tables below:"
         )
         rep.table(["experiment", "planner", "reason"], [list(f) for f in failures])
-    crashed = runs[runs.get("crashed", pd.Series(0, index=runs.index)).fillna(0).astype(bool)]
-    if len(crashed):
-        rep.p(
-            f"{len(crashed)} runs crashed inside their planner and are recorded as failures "
-            "(status CRASH)."
-        )
+    rep.h("How the runs ended")
+    rep.p(ENDINGS_NOTE)
+    rep.table(ENDINGS_HEADER, endings_rows(runs, planners))
+    errors = crash_messages(runs)
+    if errors:
+        rep.p("Crash messages (planner: count × message):")
+        rep.ul(errors)
 
     scopes = [(e, runs[runs["experiment"] == e]) for e in experiments]
     if len(experiments) > 1:
         scopes.append(("pooled", runs))
+    effort_axis = has_effort_progress(progress)
     for name, r in scopes:
         slug = "".join(ch if ch.isalnum() else "_" for ch in name)
+        rt = tables if name == "pooled" else tables[tables["experiment"] == name]
         plist = [p for p in planners if (r["planner"] == p).any()]
         rep.h(f"Experiment: {name}" if name != "pooled" else "All experiments pooled")
         if name != "pooled":
             row = r.iloc[0]
             straight = row.get("straight_line", math.nan)
+            budget = row.get("budget_checks", math.nan)
+            limit = (
+                f"a budget of {int(budget)} collision checks per run (time cap "
+                f"{float(row['timelimit']):g} s)"
+                if pd.notna(budget)
+                else f"{float(row['timelimit']):g} s per run"
+            )
             rep.p(
                 f"{len(plist)} planners, {len(r) // max(len(plist), 1)} runs each, "
-                f"{float(row['timelimit']):g} s per run. Straight line {straight:.2f} m; "
+                f"{limit}. Straight line {straight:.2f} m; "
                 f"best path found by any planner {float(row['best_known']):.2f} m."
             )
         else:
             rep.p("Lengths pooled relative to each world's best known path.")
-        rep.table(SUMMARY_HEADER, summary_rows(r, plist))
+        if effort_n is not None:
+            rep.p(f"Table at equal effort: every run as it stood after {effort_n} checks.")
+        rep.table(SUMMARY_HEADER, summary_rows(rt, plist))
         rep.image(fig_success(r, plist, out / f"success_{slug}.png", name), "Success rate")
         rep.image(
             fig_box(
@@ -135,6 +175,19 @@ def write_report(
                 ),
                 "Median best cost over time and fraction solved",
             )
+        if effort_axis:
+            rep.image(
+                fig_cost_time(
+                    r,
+                    progress,
+                    plist,
+                    out / f"cost_effort_{slug}.png",
+                    f"{name}: median best cost against collision checks (95 % band)",
+                    relative=name == "pooled",
+                    axis="checks",
+                ),
+                "Median best cost against effort (collision checks) and fraction solved",
+            )
         eff = fig_effort(r, plist, out / f"effort_{slug}.png", f"{name}: effort per run")
         if eff:
             rep.image(eff, "Hardware-independent effort per run")
@@ -146,13 +199,14 @@ def write_report(
         )
         if samp:
             rep.image(samp, "Sampling utilisation")
-        rep.h("Pairwise comparisons: time to first solution", 3)
+        at = f" (at {effort_n} checks)" if effort_n is not None else ""
+        rep.h(f"Pairwise comparisons: time to first solution{at}", 3)
         rep.p("Row vs column; failures count as +inf.")
-        rep.table(["planner"] + plist, comparison_table(r, plist, "t_first"))
-        rep.h("Pairwise comparisons: final length", 3)
+        rep.table(["planner"] + plist, comparison_table(rt, plist, "t_first"))
+        rep.h(f"Pairwise comparisons: final length{at}", 3)
         rep.table(
             ["planner"] + plist,
-            comparison_table(r, plist, "rel_best" if name == "pooled" else "length"),
+            comparison_table(rt, plist, "rel_best" if name == "pooled" else "length"),
         )
     for kind, val in rep.blocks:
         if kind == "img":

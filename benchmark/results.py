@@ -21,6 +21,7 @@ __all__ = [
     "load_progress",
     "load_runs",
     "planner_order",
+    "resolve_effort",
     "settings_dict",
 ]
 
@@ -39,7 +40,8 @@ def load_runs(db: str | os.PathLike) -> pd.DataFrame:
 
     Derived: ``ok`` (exact solution), ``t_first`` (time to first exact solution; inf if
     none), ``length`` (final length; inf if none), ``rel_best`` (length / best length any
-    planner found on that world), ``rel_straight``.
+    planner found on that world), ``rel_straight``, ``checks`` (state + segment checks
+    of the run) and ``checks_first`` (checks to the first exact solution; inf if none).
     """
     with sqlite3.connect(db) as conn:
         runs = pd.read_sql("SELECT * FROM runs", conn)
@@ -69,6 +71,9 @@ def load_runs(db: str | os.PathLike) -> pd.DataFrame:
     runs["ok"] = ok
     if "checks" not in runs and {"state_checks", "segment_checks"} <= set(runs):
         runs["checks"] = runs["state_checks"] + runs["segment_checks"]
+    if "first_solution_checks" in runs:
+        fc = runs["first_solution_checks"].astype(float)
+        runs["checks_first"] = np.where(ok & fc.notna(), fc, np.inf)
     fst = runs.get("first_solution_time")
     t_first = fst.where(fst.notna(), runs["time"]) if fst is not None else runs["time"]
     runs["t_first"] = np.where(ok, t_first.astype(float), np.inf)
@@ -147,6 +152,21 @@ def default_effort(runs: pd.DataFrame) -> int | None:
     return int(runs["checks"].max())
 
 
+def resolve_effort(
+    effort: int | str | None, runs: pd.DataFrame, progress: pd.DataFrame
+) -> int | None:
+    """The equal-effort point a report asked for: None, an int, or ``"auto"``."""
+    if effort is None:
+        return None
+    if not has_effort_progress(progress):
+        raise ValueError("effort: this database's progress rows carry no check counts")
+    if effort == "auto":
+        return default_effort(runs)
+    if isinstance(effort, bool) or not isinstance(effort, int) or effort <= 0:
+        raise ValueError(f"effort: must be 'auto' or a positive integer, got {effort!r}")
+    return effort
+
+
 def at_effort(runs: pd.DataFrame, progress: pd.DataFrame, effort: int) -> pd.DataFrame:
     """``runs`` as they stood after ``effort`` collision checks (equal-effort comparison).
 
@@ -166,7 +186,10 @@ def at_effort(runs: pd.DataFrame, progress: pd.DataFrame, effort: int) -> pd.Dat
         .groupby("runid")["checks"]
         .first()
     )
-    checks_first = out["id"].map(first).to_numpy(float)
+    if "checks_first" in out:  # exact, from the run's own column
+        checks_first = out["checks_first"].to_numpy(float)
+    else:  # the first progress row with a cost: an upper bound
+        checks_first = out["id"].map(first).to_numpy(float)
     ok = np.isfinite(cost) & out["ok"].to_numpy(bool)
     out["ok"] = ok
     out["length"] = np.where(ok, cost, np.inf)

@@ -14,7 +14,12 @@ import pandas as pd
 from . import stats
 
 __all__ = [
+    "ENDINGS_HEADER",
+    "ENDINGS_NOTE",
+    "STATUS_LABELS",
     "SUMMARY_HEADER",
+    "crash_messages",
+    "endings_rows",
     "comparison_table",
     "fmt_number",
     "mean_sd",
@@ -74,8 +79,8 @@ def summary_rows(runs: pd.DataFrame, planners: list[str]) -> list[list[Any]]:
                 median_iqr(ln, 4),
                 median_iqr(rel, 4),
                 median_iqr(r["rel_straight"].to_numpy(float), 4) if "rel_straight" in r else "–",
-                median_iqr(r["state_checks"].to_numpy(float)) if "state_checks" in r else "–",
-                median_iqr(r["segment_checks"].to_numpy(float)) if "segment_checks" in r else "–",
+                median_iqr(r["checks"].to_numpy(float)) if "checks" in r else "–",
+                median_iqr(r["checks_first"].to_numpy(float)) if "checks_first" in r else "–",
             ]
         )
     return rows
@@ -92,8 +97,8 @@ SUMMARY_HEADER = [
     "length (m) median [IQR]",
     "length / best known",
     "length / straight",
-    "state checks",
-    "segment checks",
+    "checks per run",
+    "checks to first solution",
 ]
 
 
@@ -117,7 +122,84 @@ def comparison_table(runs: pd.DataFrame, planners: list[str], column: str) -> li
     return rows
 
 
-def methods_paragraph(config: dict[str, Any] | None, runs: pd.DataFrame) -> str:
+#: OMPL's ``ob.PlannerStatus`` values as the ``runs.status`` column stores them.
+STATUS_LABELS = {
+    0: "unknown",
+    1: "invalid start",
+    2: "invalid goal",
+    3: "unrecognized goal type",
+    4: "timeout",
+    5: "approximate solution",
+    6: "exact solution",
+    7: "crash",
+    8: "abort",
+    9: "infeasible",
+}
+
+ENDINGS_HEADER = [
+    "planner",
+    "runs",
+    "exact",
+    "approximate",
+    "no solution",
+    "crash",
+    "stopped by budget",
+    "by time",
+    "by first solution",
+    "returned early",
+]
+
+ENDINGS_NOTE = (
+    "What ended each run (`stopped_by`): the collision-check budget; the time limit (a "
+    "safety cap when a budget is set); the planner itself returning with its first exact "
+    "solution (first-solution planners: P-RRT*, BDIP-RRT*, RRTConnect, Bi-TRRT and their "
+    "+greedy forms stop there); the planner returning without a solution before any limit "
+    "(for example an invalid start or goal); or a crash (an exception inside the planner, "
+    "recorded with its message; the run counts as failed). An exact solution reaches the "
+    "goal within the goal tolerance; an approximate one ends elsewhere and counts as failed; "
+    "'no solution' runs found nothing within their limit."
+)
+
+
+def _column(r: pd.DataFrame, name: str, default: Any) -> pd.Series:
+    """``r[name]`` with missing values (or a missing column) as ``default``."""
+    if name in r:
+        return r[name].fillna(default)
+    return pd.Series(default, index=r.index)
+
+
+def endings_rows(runs: pd.DataFrame, planners: list[str]) -> list[list[Any]]:
+    """Per planner: how many runs ended with which status and what stopped them."""
+    rows = []
+    for p in planners:
+        r = runs[runs["planner"] == p]
+        ok = r["ok"].to_numpy(bool)
+        crash = (_column(r, "crashed", 0).astype(bool) | (_column(r, "status", 0) == 7)).to_numpy()
+        approx = (_column(r, "approximate_solution", 0).astype(bool).to_numpy()) & ~ok & ~crash
+        by = _column(r, "stopped_by", "")
+        counts = [
+            int((by == k).sum()) if "stopped_by" in r else "–"
+            for k in ("budget", "time", "first_solution", "returned")
+        ]
+        n_ok, n_approx, n_crash = int(ok.sum()), int(approx.sum()), int(crash.sum())
+        rows.append(
+            [p, len(r), n_ok, n_approx, len(r) - n_ok - n_approx - n_crash, n_crash, *counts]
+        )
+    return rows
+
+
+def crash_messages(runs: pd.DataFrame) -> list[str]:
+    """``planner: count × message`` for every distinct crash message recorded."""
+    if "error" not in runs:
+        return []
+    r = runs[runs["error"].notna() & (runs["error"].astype(str) != "")]
+    counts = r.groupby(["planner", "error"]).size()
+    return [f"{p}: {n} × {msg}" for (p, msg), n in counts.items()]
+
+
+def methods_paragraph(
+    config: dict[str, Any] | None, runs: pd.DataFrame, *, effort: int | None = None
+) -> str:
     langs = runs.groupby("planner")["language"].first()
     py = [p for p, lang in langs.items() if "Python" in lang]
     cpp = [p for p, lang in langs.items() if "Python" not in lang]
@@ -165,6 +247,21 @@ def methods_paragraph(config: dict[str, Any] | None, runs: pd.DataFrame) -> str:
         "a Python planner pays a higher per-operation cost than a C++ one. Every planner "
         "ran inside a thin timing wrapper that stamps each new best solution to within one "
         "planner iteration (first-solution times are exact, not on OMPL's 50 ms grid)."
+    )
+    budget = config.get("bench", {}).get("budget_checks") if config else None
+    if budget:
+        parts.append(
+            f"Runs ended at a budget of {budget} collision checks (state + segment), checked "
+            "once per planner iteration, with the time limit as a safety cap: a run's result "
+            "does not depend on how fast or how busy the machine was, and the same seeds give "
+            "the same runs on any machine (time columns aside)."
+        )
+    parts.append(
+        f"The tables compare every run as it stood after {effort} collision checks (equal "
+        "effort), not at its time limit."
+        if effort is not None
+        else "The tables compare runs as they ended (at their time limit, budget or first "
+        "solution); the cost-against-checks figure shows the same runs at equal effort."
     )
     parts.append(
         "Statistics: success rates with Wilson 95 % intervals; a failed run counts as +inf "

@@ -194,6 +194,8 @@ def run_shard(spec: dict[str, Any]) -> None:
             fst = fsl = None
         row["first solution time REAL"] = fst
         row["first solution length REAL"] = fsl
+        first_checks = rec.event_checks[0] if rec.exact and rec.event_checks else None
+        row["first solution checks INTEGER"] = first_checks
         ompl_columns = set(run.to_dict())
         for key, value in sorted(stats.items()):
             if key in _HANDLED_STATS or isinstance(value, str):
