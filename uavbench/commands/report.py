@@ -6,7 +6,7 @@ import argparse
 import sqlite3
 from pathlib import Path
 
-from ..errors import InputError
+from ..errors import InputError, input_phase
 
 HELP = "write report.md, report.html and PNG figures from a benchmark database"
 
@@ -15,6 +15,25 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("db", help="benchmark.db written by `uavbench bench`")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--config", help="config.json for the methods paragraph (default: beside DB)")
+    p.add_argument(
+        "--at-effort",
+        metavar="N|auto",
+        type=_effort,
+        help="compute the tables at equal effort: every run as it stood after N collision "
+        "checks (auto: the sweep's budget, or the effort every time-limited planner reached)",
+    )
+
+
+def _effort(text: str) -> int | str:
+    if text == "auto":
+        return text
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected 'auto' or an integer, got {text!r}") from None
+    if n <= 0:
+        raise argparse.ArgumentTypeError(f"must be positive, got {n}")
+    return n
 
 
 def run(args: argparse.Namespace) -> int:
@@ -36,6 +55,16 @@ def run(args: argparse.Namespace) -> int:
     config = Path(args.config) if args.config else db.parent / "config.json"
     if args.config and not config.is_file():
         raise InputError(f"--config {config}: no such file")
-    md = write_report(db, args.out, config=config if config.is_file() else None)
+    if args.at_effort is not None:
+        from ..benchmark.results import load_progress, load_runs, resolve_effort
+
+        with input_phase():
+            resolve_effort(args.at_effort, load_runs(db), load_progress(db))
+    md = write_report(
+        db,
+        args.out,
+        config=config if config.is_file() else None,
+        effort=getattr(args, "at_effort", None),
+    )
     print(f"report: {md}")
     return 0
