@@ -27,7 +27,7 @@ def small_world() -> CylinderWorld:
 def run_dir(tmp_path_factory):
     """A tiny preset: the chain on a small world, plus a 2-D and a densities sweep."""
     from uavbench.benchmark.config import BenchConfig, WorldSpec
-    from uavbench.pipeline import PRESETS, Extra, Preset
+    from uavbench.pipeline import Extra, Preset
 
     tmp = tmp_path_factory.mktemp("run")
     wf = tmp / "small.json"
@@ -53,14 +53,13 @@ def run_dir(tmp_path_factory):
         workers=2,
         worlds=tuple(WorldSpec("seed", s, n, 3) for n in (60, 100) for s in (0, 1)),
     )
-    PRESETS["tiny"] = lambda: Preset(
-        main, (Extra("paper_2d", "2-D", two_d), Extra("densities", "Densities", dens))
-    )
+    presets = {
+        "tiny": lambda: Preset(
+            main, (Extra("paper_2d", "2-D", two_d), Extra("densities", "Densities", dens))
+        )
+    }
     out = tmp / "out"
-    try:
-        code = run_pipeline(out, preset="tiny")
-    finally:
-        del PRESETS["tiny"]
+    code = run_pipeline(out, preset="tiny", presets=presets)
     return out, code
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import logging
 import os
 import sys
 
@@ -58,8 +59,20 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _log_to_stdout() -> None:
+    """Library code logs (``logging``); the command line shows its INFO lines plainly."""
+    logger = logging.getLogger("uavbench")
+    if not logger.handlers:
+        handler = logging.StreamHandler(sys.stdout)
+        handler.setFormatter(logging.Formatter("%(message)s"))
+        logger.addHandler(handler)
+        logger.setLevel(logging.INFO)
+        logger.propagate = False
+
+
 def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("MPLBACKEND", "Agg")
+    _log_to_stdout()
     # user planners given as module.path:ClassName are importable from the working
     # directory, as with `python -m` (appended: never shadows installed packages)
     if os.getcwd() not in sys.path:

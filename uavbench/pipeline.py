@@ -8,26 +8,34 @@ and the report says what completed):
 2. **select**: the winner by :data:`uavbench.benchmark.select.WINNER_RULE` on the main
    world, and its median-length run's path (``DIR/path.json``);
 3. **illustrate**: one illustrative planning run of the winner and of the paper's baseline
-   with their trees (paper Figs. 6–7), clearly labelled as single runs;
+   with their trees (paper Figs. 6–7), clearly labelled as single runs (non-blocking);
 4. **trajectory**: the hybrid jerk/snap trajectory of the winner's path with the paper's
    parameters, validated (``DIR/trajectory``);
 5. **track**: the prescribed-time controller and the baseline, with and without the
    paper's disturbance (``DIR/tracking/<controller>_<disturbance>``);
-6. **index**: ``DIR/index.md`` and a self-contained ``DIR/index.html``; every number in
+6. the preset's further sweeps (``DIR/<name>``), which do not depend on the chain;
+7. **index**: ``DIR/index.md`` and a self-contained ``DIR/index.html``; every number in
    them is read back from the files above.
+
+Every stage is a function of a typed :class:`Context`; presets are injectable
+(``prepare(..., presets={...})``), so a caller can run the chain on its own sweeps.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import logging
 import time
 import traceback
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-__all__ = ["PRESETS", "Stage", "run_pipeline"]
+__all__ = ["PRESETS", "Context", "Extra", "Preset", "Stage", "execute", "prepare", "run_pipeline"]
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -46,6 +54,13 @@ class Preset:
     extras: tuple[Extra, ...] = ()
 
 
+#: The quick preset's collision-check budget per run, and its time cap (s). The budget
+#: makes the main job reproducible on any machine; the cap is generous so that it never
+#: binds first (docs/reproducibility.md has the measurement behind both numbers).
+QUICK_BUDGET_CHECKS = 100_000
+QUICK_TIME_CAP_S = 10.0
+
+
 def _quick() -> Preset:
     from .benchmark.config import DEFAULT_PLANNERS, BenchConfig, WorldSpec
 
@@ -53,7 +68,8 @@ def _quick() -> Preset:
         BenchConfig(
             planners=DEFAULT_PLANNERS,
             runs=20,
-            time=1.0,
+            time=QUICK_TIME_CAP_S,
+            budget_checks=QUICK_BUDGET_CHECKS,
             workers=2,
             worlds=(WorldSpec("builtin", "dense250"),),
         )
@@ -123,14 +139,17 @@ def _paper() -> Preset:
     )
 
 
-PRESETS = {"quick": _quick, "paper": _paper}
+#: Preset name -> factory of its sweeps (the ``--preset`` choices).
+PRESETS: Mapping[str, Callable[[], Preset]] = {"quick": _quick, "paper": _paper}
 
 #: Planners drawn in the illustration stage beside the winner (the paper's Figs. 6-7).
 ILLUSTRATE = ("PRRTstar+greedy", "BDIPRRTstar+greedy")
 ILLUSTRATE_SEED = 1
 
 
-def illustrate(world_file: Path, names, time_s: float, dest: Path) -> dict[str, str]:
+def illustrate(
+    world_file: Path, names, time_s: float, dest: Path, *, budget_checks: int | None = None
+) -> dict[str, str]:
     """One illustrative ``uavbench plan --plot`` per planner on a world file.
 
     Separate processes: OMPL takes one seed per process, and these are exactly the
@@ -163,6 +182,7 @@ def illustrate(world_file: Path, names, time_s: float, dest: Path) -> dict[str, 
             str(time_s),
             "--planner-seed",
             str(ILLUSTRATE_SEED),
+            *(["--budget-checks", str(budget_checks)] if budget_checks else []),
             "--out",
             str(dest / f"{slug}.json"),
             "--plot",
@@ -178,7 +198,7 @@ def illustrate(world_file: Path, names, time_s: float, dest: Path) -> dict[str, 
 @dataclass
 class Stage:
     name: str
-    status: str = "pending"  # ok | failed | skipped | pending
+    status: str = "pending"  # ok | failed | failed (non-blocking) | skipped | pending
     message: str = ""
     seconds: float = 0.0
     outputs: dict[str, str] = field(default_factory=dict)
@@ -188,44 +208,56 @@ class StageError(RuntimeError):
     """A stage could not complete; the message says why."""
 
 
-def bench_config(preset: str, config_file: str | None, out: Path):
-    """The chain's sweep: the preset's, or the one in ``config_file`` (which replaces it)."""
-    from .benchmark.config import load_config
+@dataclass
+class Context:
+    """A validated run and what its stages have produced so far.
 
-    cfg = load_config(config_file) if config_file is not None else PRESETS[preset]().main
-    return replace(cfg, out=str(out / "bench"))
-
-
-def extra_configs(preset: str, config_file: str | None, out: Path) -> list[Extra]:
-    """The preset's further sweeps (none when a config file replaces the sweep)."""
-    if config_file is not None:
-        return []
-    return [
-        replace(e, config=replace(e.config, out=str(out / e.name)))
-        for e in PRESETS[preset]().extras
-    ]
-
-
-@dataclass(frozen=True)
-class Plan:
-    """A validated run: the chain's sweep and worlds, and the extra sweeps with theirs."""
+    ``prepare`` fills the inputs; each stage reads what earlier stages set and sets its
+    own results (``sweep`` by bench; ``winner``, ``experiment``, ``world`` and ``path`` by
+    select).
+    """
 
     out: Path
     preset: str
-    cfg: Any  # BenchConfig
+    cfg: Any  # BenchConfig: the chain's sweep (its first world is flown)
     worlds: list
     extras: list[Extra]
     extra_worlds: list
+    argv: list[str] = field(default_factory=list)
+    sweep: Any = None  # SweepResult
+    winner: Any = None  # select.Winner
+    experiment: str | None = None
+    world: Any = None  # CylinderWorld
+    path: list[list[float]] | None = None
 
 
-def prepare(out: str | Path, preset: str = "quick", config_file: str | None = None) -> Plan:
-    """Validate everything before anything is written (bad input raises ``ValueError``)."""
+def prepare(
+    out: str | Path,
+    preset: str = "quick",
+    config_file: str | None = None,
+    *,
+    presets: Mapping[str, Callable[[], Preset]] | None = None,
+) -> Context:
+    """Validate everything before anything is written (bad input raises ``ValueError``).
+
+    A ``config_file`` replaces the preset's main sweep and drops its further sweeps.
+    """
+    from .benchmark.config import load_config
     from .benchmark.runner import validate_sweep
 
+    presets = PRESETS if presets is None else presets
+    if preset not in presets:
+        raise ValueError(f"preset: unknown {preset!r} (known: {', '.join(presets)})")
     out = Path(out)
-    cfg = bench_config(preset, config_file, out)
-    extras = extra_configs(preset, config_file, out)
-    return Plan(
+    chosen = presets[preset]()
+    cfg = load_config(config_file) if config_file is not None else chosen.main
+    cfg = replace(cfg, out=str(out / "bench"))
+    extras = (
+        []
+        if config_file is not None
+        else [replace(e, config=replace(e.config, out=str(out / e.name))) for e in chosen.extras]
+    )
+    return Context(
         out, preset, cfg, validate_sweep(cfg), extras, [validate_sweep(e.config) for e in extras]
     )
 
@@ -236,195 +268,222 @@ def run_pipeline(
     preset: str = "quick",
     config_file: str | None = None,
     argv: list[str] | None = None,
+    presets: Mapping[str, Callable[[], Preset]] | None = None,
 ) -> int:
     """Validate, then run every stage into ``out``; 0 if all completed, 1 otherwise."""
-    return execute(prepare(out, preset, config_file), argv=argv)
+    return execute(prepare(out, preset, config_file, presets=presets), argv=argv)
 
 
-def execute(plan: Plan, argv: list[str] | None = None) -> int:
-    """Run every stage of a prepared plan; returns 0 if all completed, 1 otherwise."""
-    from .benchmark.runner import run_sweep
+# ---------------------------------------------------------------------------- stages
+
+
+def stage_bench(ctx: Context) -> dict[str, str]:
+    from . import flows
+
+    res = flows.bench(ctx.cfg, worlds=ctx.worlds, argv=ctx.argv)
+    ctx.sweep = res
+    if res.db is None:
+        raise StageError(
+            "no experiment completed: "
+            + "; ".join(f"{s.planner}: {s.message}" for s in res.failed_shards)
+        )
+    res.write_report()
+    if res.failed_shards:
+        raise StageError(f"{len(res.failed_shards)} shard(s) failed (see the bench report)")
+    return {"db": str(res.db), "report": str(res.out / "report" / "report.md")}
+
+
+def stage_select(ctx: Context) -> dict[str, str]:
+    from .benchmark.results import load_runs
+    from .benchmark.select import median_run, pick_winner, run_path
+    from .benchmark.world import save_world
+    from .commands._common import write_json
+
+    runs = load_runs(ctx.sweep.db)
+    experiment = ctx.worlds[0][0]
+    r = runs[runs["experiment"] == experiment]
+    w = pick_winner(r)
+    idx, row = median_run(r, w.planner)
+    path = run_path(ctx.cfg.out, experiment, w.planner, idx)
+    world = ctx.worlds[0][1]
+    save_world(world, ctx.out / "world.json")  # the flown world, for every later stage
+    ctx.winner, ctx.experiment, ctx.world, ctx.path = w, experiment, world, path
+    data = {
+        "planner": w.planner,
+        "world": experiment,
+        "world_name": world.name,
+        "run_index": idx,
+        "run_id": int(row["id"]),
+        "waypoints": path,
+        "length_m": float(row["solution_length"]),
+        "solved": True,
+        "rule": w.rule,
+        "winner": {
+            "success": w.success,
+            "median_length_m": w.median_length,
+            "median_time_s": w.median_time,
+            "qualified": w.qualified,
+        },
+    }
+    write_json(ctx.out / "path.json", data)
+    if not w.qualified:
+        log.info("[select] note: no planner reached 95 %% success; %s is the best", w.planner)
+    return {"path": str(ctx.out / "path.json")}
+
+
+def stage_illustrate(ctx: Context) -> dict[str, str]:
+    names = [ctx.winner.planner, *ILLUSTRATE]
+    return illustrate(
+        ctx.out / "world.json",
+        names,
+        ctx.cfg.time,
+        ctx.out / "illustrate",
+        budget_checks=ctx.cfg.budget_checks,
+    )
+
+
+def stage_trajectory(ctx: Context) -> dict[str, str]:
+    from .commands import trajectory as cmd
+
+    tdir = ctx.out / "trajectory"
+    tdir.mkdir(exist_ok=True)
+    args = argparse.Namespace(
+        path=str(ctx.out / "path.json"),
+        world=str(ctx.out / "world.json"),
+        seed=None,
+        cylinders=None,
+        dim=ctx.world.dim,
+        out=str(tdir / "traj.json"),
+        samples=str(tdir / "traj.csv"),
+        sample_dt=0.01,
+        plot=str(tdir / "trajectory.png"),
+        lambda_snap=1.0,
+        lambda_jerk=1.0,
+        speed=2.0,
+        accel=1.0,
+        timing="average",
+        solver=None,
+        constraints="none",
+        order=7,
+        max_resolve=10,
+    )
+    code = cmd.run(args)
+    data = json.loads((tdir / "traj.json").read_text())
+    if code != 0:
+        raise StageError(f"trajectory is {data.get('status')}: {data.get('error') or ''}")
+    return {"traj": str(tdir / "traj.json"), "plot": str(tdir / "trajectory.png")}
+
+
+def stage_track(ctx: Context) -> dict[str, str]:
+    from .commands import track as cmd
+
+    outputs = {}
+    for controller in ("prescribed", "baseline"):
+        for dist in (True, False):
+            d = ctx.out / "tracking" / f"{controller}_{'disturbed' if dist else 'nominal'}"
+            args = argparse.Namespace(
+                trajectory=str(ctx.out / "trajectory" / "traj.json"),
+                out=str(d),
+                controller=controller,
+                disturbance=dist,
+                duration=None,
+                rate=1000.0,
+            )
+            cmd.run(args)  # a saturated or diverged flight is a result, reported as such
+            if not (d / "metrics.json").exists():
+                raise StageError(f"tracking {controller} wrote no metrics")
+            outputs[d.name] = str(d / "metrics.json")
+    return outputs
+
+
+def run_extra(ctx: Context, extra: Extra, worlds: list) -> dict[str, str]:
+    """One further sweep of the preset, with its report (and illustrations if asked)."""
+    from . import flows
     from .benchmark.world import save_world
 
-    out, preset, cfg, worlds = plan.out, plan.preset, plan.cfg, plan.worlds
-    extras, extra_worlds = plan.extras, plan.extra_worlds
-    out.mkdir(parents=True, exist_ok=True)
-    names = ["bench", "select", "illustrate", "trajectory", "track"]
-    names += [f"extra:{e.name}" for e in extras] + ["index"]
-    stages = {n: Stage(n) for n in names}
-    ctx: dict[str, Any] = {"cfg": cfg, "worlds": worlds, "out": out, "preset": preset}
-
-    def stage(name, fn) -> bool:
-        st = stages[name]
-        if any(s.status == "failed" for s in stages.values()):
-            st.status, st.message = "skipped", "an earlier stage failed"
-            return False
-        t0 = time.perf_counter()
-        try:
-            st.outputs = fn(ctx) or {}
-            st.status = "ok"
-        except StageError as exc:
-            st.status, st.message = "failed", str(exc)
-        except Exception as exc:  # any other failure stops the chain, visibly
-            st.status = "failed"
-            st.message = f"{type(exc).__name__}: {exc}"
-            (out / f"{name}.error.txt").write_text(traceback.format_exc())
-        st.seconds = time.perf_counter() - t0
-        print(
-            f"[{name}] {st.status}"
-            + (f": {st.message}" if st.message else "")
-            + f" ({st.seconds:.1f} s)",
-            flush=True,
+    res = flows.bench(extra.config, worlds=worlds, argv=ctx.argv)
+    if res.db is None:
+        raise StageError("no experiment completed")
+    if extra.illustrate:  # e.g. the paper's Fig. 6 in the 2-D world
+        world_file = res.out / "world.json"
+        save_world(worlds[0][1], world_file)
+        illustrate(
+            world_file,
+            ILLUSTRATE,
+            extra.config.time,
+            res.out / "illustrate",
+            budget_checks=extra.config.budget_checks,
         )
-        return st.status == "ok"
+    res.write_report(title=f"uavbench: {extra.title}")
+    return {
+        "db": str(res.db),
+        "report": str(res.out / "report" / "report.md"),
+        "title": extra.title,
+    }
 
-    def do_bench(ctx):
-        res = run_sweep(ctx["cfg"], worlds=ctx["worlds"], argv=argv)
-        ctx["sweep"] = res
-        if res.db is None:
-            raise StageError(
-                "no experiment completed: "
-                + "; ".join(f"{s.planner}: {s.message}" for s in res.failed_shards)
-            )
 
-        res.write_report()
-        if res.failed_shards:
-            raise StageError(f"{len(res.failed_shards)} shard(s) failed (see the bench report)")
-        return {"db": str(res.db), "report": str(res.out / "report" / "report.md")}
+#: The chain: (name, stage, blocking). A failed blocking stage skips the rest of the chain;
+#: a failed non-blocking one is reported and the chain goes on.
+CHAIN: tuple[tuple[str, Callable[[Context], dict[str, str]], bool], ...] = (
+    ("bench", stage_bench, True),
+    ("select", stage_select, True),
+    ("illustrate", stage_illustrate, False),
+    ("trajectory", stage_trajectory, True),
+    ("track", stage_track, True),
+)
 
-    def do_select(ctx):
-        from .benchmark.results import load_runs
-        from .benchmark.select import median_run, pick_winner, run_path
 
-        runs = load_runs(ctx["sweep"].db)
-        experiment = ctx["worlds"][0][0]
-        r = runs[runs["experiment"] == experiment]
-        w = pick_winner(r)
-        idx, row = median_run(r, w.planner)
-        path = run_path(ctx["cfg"].out, experiment, w.planner, idx)
-        world = ctx["worlds"][0][1]
-        save_world(world, out / "world.json")  # the flown world, for every later stage
-        ctx.update(winner=w, experiment=experiment, world=world, path=path)
-        data = {
-            "planner": w.planner,
-            "world": experiment,
-            "world_name": world.name,
-            "run_index": idx,
-            "run_id": int(row["id"]),
-            "waypoints": path,
-            "length_m": float(row["solution_length"]),
-            "solved": True,
-            "rule": w.rule,
-            "winner": {
-                "success": w.success,
-                "median_length_m": w.median_length,
-                "median_time_s": w.median_time,
-                "qualified": w.qualified,
-            },
-        }
-        from .commands._common import write_json
+def _run_stage(st: Stage, fn: Callable[[], dict[str, str] | None], out: Path) -> None:
+    t0 = time.perf_counter()
+    try:
+        st.outputs = fn() or {}
+        st.status = "ok"
+    except StageError as exc:
+        st.status, st.message = "failed", str(exc)
+    except Exception as exc:  # any other failure stops the chain, visibly
+        st.status = "failed"
+        st.message = f"{type(exc).__name__}: {exc}"
+        (out / f"{st.name.replace(':', '_')}.error.txt").write_text(traceback.format_exc())
+    st.seconds = time.perf_counter() - t0
+    log.info(
+        "[%s] %s%s (%.1f s)",
+        st.name,
+        st.status,
+        f": {st.message}" if st.message else "",
+        st.seconds,
+    )
 
-        write_json(out / "path.json", data)
-        if not w.qualified:
-            print(f"[select] note: no planner reached 95 % success; {w.planner} is the best")
-        return {"path": str(out / "path.json")}
 
-    def do_illustrate(ctx):
-        names = [ctx["winner"].planner, *ILLUSTRATE]
-        return illustrate(out / "world.json", names, ctx["cfg"].time, out / "illustrate")
-
-    def do_trajectory(ctx):
-        from .commands import trajectory as cmd
-
-        tdir = out / "trajectory"
-        tdir.mkdir(exist_ok=True)
-        world_file = out / "world.json"
-        args = argparse.Namespace(
-            path=str(out / "path.json"),
-            world=str(world_file),
-            seed=None,
-            cylinders=None,
-            dim=ctx["world"].dim,
-            out=str(tdir / "traj.json"),
-            samples=str(tdir / "traj.csv"),
-            sample_dt=0.01,
-            plot=str(tdir / "trajectory.png"),
-            lambda_snap=1.0,
-            lambda_jerk=1.0,
-            speed=2.0,
-            accel=1.0,
-            timing="average",
-            solver=None,
-            constraints="none",
-            order=7,
-            max_resolve=10,
-        )
-        code = cmd.run(args)
-        data = json.loads((tdir / "traj.json").read_text())
-        if code != 0:
-            raise StageError(f"trajectory is {data.get('status')}: {data.get('error') or ''}")
-        return {"traj": str(tdir / "traj.json"), "plot": str(tdir / "trajectory.png")}
-
-    def do_track(ctx):
-        from .commands import track as cmd
-
-        outputs = {}
-        for controller in ("prescribed", "baseline"):
-            for dist in (True, False):
-                d = out / "tracking" / f"{controller}_{'disturbed' if dist else 'nominal'}"
-                args = argparse.Namespace(
-                    trajectory=str(out / "trajectory" / "traj.json"),
-                    out=str(d),
-                    controller=controller,
-                    disturbance=dist,
-                    duration=None,
-                    rate=1000.0,
-                )
-                cmd.run(args)  # a saturated or diverged flight is a result, reported as such
-                if not (d / "metrics.json").exists():
-                    raise StageError(f"tracking {controller} wrote no metrics")
-                outputs[d.name] = str(d / "metrics.json")
-        return outputs
-
-    ok = stage("bench", do_bench)
-    ok = ok and stage("select", do_select)
-    if ok:
-        stage("illustrate", do_illustrate)
-        if stages["illustrate"].status == "failed":  # illustration is not part of the chain
-            stages["illustrate"].status = "failed (non-blocking)"
-    stage("trajectory", do_trajectory)
-    stage("track", do_track)
-    for extra, ew in zip(extras, extra_worlds, strict=True):
-
-        def do_extra(ctx, extra=extra, ew=ew):
-
-            res = run_sweep(extra.config, worlds=ew, argv=argv)
-            if res.db is None:
-                raise StageError("no experiment completed")
-            if extra.illustrate:  # e.g. the paper's Fig. 6 in the 2-D world
-                world_file = res.out / "world.json"
-                save_world(ew[0][1], world_file)
-                illustrate(world_file, ILLUSTRATE, extra.config.time, res.out / "illustrate")
-            res.write_report(title=f"uavbench: {extra.title}")
-            return {
-                "db": str(res.db),
-                "report": str(res.out / "report" / "report.md"),
-                "title": extra.title,
-            }
-
-        # extras do not depend on the chain: run them even if it stopped
-        st = stages[f"extra:{extra.name}"]
-        t0 = time.perf_counter()
-        try:
-            st.outputs = do_extra(ctx)
-            st.status = "ok"
-        except Exception as exc:
-            st.status, st.message = "failed", f"{type(exc).__name__}: {exc}"
-        st.seconds = time.perf_counter() - t0
-        print(f"[extra:{extra.name}] {st.status} ({st.seconds:.1f} s)", flush=True)
+def execute(ctx: Context, argv: list[str] | None = None) -> int:
+    """Run every stage of a prepared context; returns 0 if all completed, 1 otherwise."""
     from .benchmark.document import compact_png
     from .index import write_index
 
+    if argv is not None:
+        ctx.argv = list(argv)
+    out = ctx.out
+    out.mkdir(parents=True, exist_ok=True)
+    names = [n for n, _, _ in CHAIN] + [f"extra:{e.name}" for e in ctx.extras] + ["index"]
+    stages = {n: Stage(n) for n in names}
+    stopped = False
+    for name, fn, blocking in CHAIN:
+        st = stages[name]
+        if stopped:
+            st.status, st.message = "skipped", "an earlier stage failed"
+            continue
+        _run_stage(st, lambda fn=fn: fn(ctx), out)
+        if st.status == "failed":
+            if blocking:
+                stopped = True
+            else:
+                st.status = "failed (non-blocking)"
+    for extra, worlds in zip(ctx.extras, ctx.extra_worlds, strict=True):
+        # extras do not depend on the chain: run them even if it stopped
+        _run_stage(
+            stages[f"extra:{extra.name}"],
+            lambda extra=extra, worlds=worlds: run_extra(ctx, extra, worlds),
+            out,
+        )
     for png in out.rglob("*.png"):  # the rooms' figures, made small for the index
         compact_png(png)
     stages["index"].status = "ok"  # the page being written reports itself as written
@@ -432,12 +491,12 @@ def execute(plan: Plan, argv: list[str] | None = None) -> int:
     _write_status(out, stages, ctx)
     try:
         md = write_index(out)
-        print(f"[index] ok -> {md}")
+        log.info("[index] ok -> %s", md)
     except Exception as exc:
         stages["index"].status = "failed"
         stages["index"].message = f"{type(exc).__name__}: {exc}"
         (out / "index.error.txt").write_text(traceback.format_exc())
-        print(f"[index] failed: {stages['index'].message}")
+        log.info("[index] failed: %s", stages["index"].message)
     _write_status(out, stages, ctx)
     return 0 if all(s.status.startswith("ok") for s in stages.values()) else 1
 
@@ -454,19 +513,19 @@ def _relative(value: Any, out: Path) -> Any:
     return value
 
 
-def _write_status(out: Path, stages: dict[str, Stage], ctx: dict[str, Any]) -> None:
+def _write_status(out: Path, stages: dict[str, Stage], ctx: Context) -> None:
     from .commands._common import write_json
 
     data = {
-        "preset": ctx.get("preset"),
+        "preset": ctx.preset,
         "stages": [{**s.__dict__, "outputs": _relative(s.outputs, out)} for s in stages.values()],
         "extras": {
             n.split(":", 1)[1]: _relative(s.outputs, out)
             for n, s in stages.items()
             if n.startswith("extra:")
         },
-        "bench_out": _relative(str(Path(ctx["cfg"].out).resolve()), out),
-        "experiment": ctx.get("experiment"),
-        "winner": ctx["winner"].__dict__ if "winner" in ctx else None,
+        "bench_out": _relative(str(Path(ctx.cfg.out).resolve()), out),
+        "experiment": ctx.experiment,
+        "winner": ctx.winner.__dict__ if ctx.winner is not None else None,
     }
     write_json(out / "pipeline.json", data)
