@@ -60,6 +60,26 @@ DEFAULT_PLANNERS = (
 )
 
 
+#: Largest accepted time limit per run, s (about 11.6 days). OMPL's clock arithmetic wraps
+#: for limits between 1e15 and 1e18 s (a 1e18 s limit gave runs of a few milliseconds,
+#: measured); far below that, nothing a planning benchmark needs is refused.
+MAX_TIME_S = 1e6
+#: Largest accepted seed: seeds are 64-bit unsigned integers (numpy and OMPL).
+MAX_SEED = 2**64 - 1
+#: Smallest progress-row interval, s: below it the progress table grows by the thousands
+#: of rows per run second and OMPL's log reader drops rows it sees as duplicates.
+MIN_PROGRESS_INTERVAL_S = 1e-3
+
+
+def _is_number(v: Any) -> bool:
+    """A real number from a config: int or float, never a bool (TOML ``time = true``)."""
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+def _is_int(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
 class ConfigError(ValueError):
     """A malformed or inconsistent benchmark configuration (names the key)."""
 
@@ -132,19 +152,26 @@ class BenchConfig:
             raise ConfigError("planners: at least one planner is needed")
         if len(set(self.planners)) != len(self.planners):
             raise ConfigError("planners: a planner is listed twice")
-        if not (isinstance(self.runs, int) and self.runs > 0):
+        if not (_is_int(self.runs) and self.runs > 0):
             raise ConfigError(f"runs: must be a positive integer, got {self.runs!r}")
         for key in ("time", "goal_tolerance", "memory_mb", "progress_interval"):
             v = getattr(self, key)
-            if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
+            if not (_is_number(v) and math.isfinite(v) and v > 0):
                 raise ConfigError(f"{key}: must be a positive number, got {v!r}")
+        if self.time > MAX_TIME_S:
+            raise ConfigError(f"time: at most {MAX_TIME_S:g} s per run, got {self.time!r}")
+        if self.progress_interval < MIN_PROGRESS_INTERVAL_S:
+            raise ConfigError(
+                f"progress_interval: at least {MIN_PROGRESS_INTERVAL_S:g} s, "
+                f"got {self.progress_interval!r}"
+            )
         b = self.budget_checks
-        if b is not None and (isinstance(b, bool) or not isinstance(b, int) or b <= 0):
+        if b is not None and not (_is_int(b) and 0 < b <= MAX_SEED):
             raise ConfigError(f"budget_checks: must be a positive integer, got {b!r}")
-        if not (isinstance(self.workers, int) and self.workers > 0):
+        if not (_is_int(self.workers) and self.workers > 0):
             raise ConfigError(f"workers: must be a positive integer, got {self.workers!r}")
-        if not isinstance(self.seed, int) or self.seed < 0:
-            raise ConfigError(f"seed: must be an integer >= 0, got {self.seed!r}")
+        if not (_is_int(self.seed) and 0 <= self.seed <= MAX_SEED):
+            raise ConfigError(f"seed: must be an integer in [0, 2^64 - 1], got {self.seed!r}")
         if self.checker not in ("exact", "fcl"):
             raise ConfigError(f"checker: must be 'exact' or 'fcl', got {self.checker!r}")
         if not self.worlds:
@@ -181,6 +208,9 @@ def _world_specs_from(
     worlds: list[Any] | None, seeds: list[Any] | None, cylinders: Any, dim: Any, base: Path
 ) -> tuple[WorldSpec, ...]:
     specs: list[WorldSpec] = []
+    for key, value in (("cylinders", cylinders), ("dim", dim)):
+        if value is not None and not seeds:
+            raise ConfigError(f"{key}: needs seeds (it applies to generated worlds only)")
     if dim is None:
         dim = 3
     if dim not in (2, 3):
@@ -205,8 +235,8 @@ def _world_specs_from(
         else:
             raise ConfigError(f"worlds: entries must be names or file paths, got {w!r}")
     for s in seeds or []:
-        if isinstance(s, bool) or not isinstance(s, int) or s < 0:
-            raise ConfigError(f"seeds: must be integers >= 0, got {s!r}")
+        if not (_is_int(s) and 0 <= s <= MAX_SEED):
+            raise ConfigError(f"seeds: must be integers in [0, 2^64 - 1], got {s!r}")
         specs.append(WorldSpec("seed", s, cylinders, dim))
     return tuple(specs)
 
@@ -226,7 +256,7 @@ def _from_mapping(data: dict[str, Any], base: Path) -> dict[str, Any]:
         if not isinstance(p, list) or not all(isinstance(x, str) for x in p):
             raise ConfigError("planners: must be a list of planner names")
         out["planners"] = tuple(p)
-    if "worlds" in data or "seeds" in data:
+    if any(k in data for k in ("worlds", "seeds", "cylinders", "dim")):
         for key in ("worlds", "seeds"):
             if key in data and not isinstance(data[key], list):
                 raise ConfigError(f"{key}: must be a list")
@@ -280,8 +310,10 @@ def load_config(path: str | Path | None = None, **overrides: Any) -> BenchConfig
             world_keys["dim"],
             Path.cwd(),
         )
-    elif world_keys["cylinders"] is not None:
-        raise ConfigError("cylinders: needs seeds")
+    else:
+        for key in ("cylinders", "dim"):
+            if world_keys[key] is not None:
+                raise ConfigError(f"{key}: needs seeds (it applies to generated worlds only)")
     for key, value in overrides.items():
         if value is not None:
             if key == "planners":

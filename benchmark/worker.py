@@ -32,6 +32,9 @@ __all__ = ["PROGRESS_PREFIX", "run_shard"]
 PROGRESS_PREFIX = "@@run "
 #: progress times are written rounded to 1e-9 s; an event counts at its own (rounded) row
 _TIME_EPS = 1e-9
+#: most regular grid rows per run: a long time limit widens the grid instead of growing the
+#: database (improvement rows are always kept)
+MAX_GRID_ROWS = 2000
 
 #: registry/stat keys mapped onto the harness's own columns (not repeated as extra columns)
 _HANDLED_STATS = {
@@ -85,6 +88,7 @@ def _progress_rows(rec: RunRecord, interval: float, horizon: float) -> list[dict
         + [(float(t), int(n)) for (t, _), n in stamped]
     )
     final = samples[-1][1] if samples else rec.checks
+    interval = max(interval, horizon / MAX_GRID_ROWS)
     times = {round(i * interval, 9) for i in range(int(horizon / interval) + 1)}
     times.update(round(t, 9) for t, _ in events)
     if math.isfinite(rec.solve_time):  # the run's end: its final effort

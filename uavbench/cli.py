@@ -83,6 +83,10 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as exc:
         print(f"uavbench {args.command}: error: {exc}", file=sys.stderr)
         code = 2
+    except OSError as exc:  # an output that could not be written after the work was done
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"uavbench {args.command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        code = 1
     except KeyboardInterrupt:
         print(f"uavbench {args.command}: interrupted", file=sys.stderr)
         code = 130

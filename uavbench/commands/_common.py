@@ -6,13 +6,18 @@ import argparse
 import json
 import math
 import os
+import tempfile
 from pathlib import Path
 from typing import Any
 
+from ..core.atomic import write_text_atomic
 from ..errors import InputError, input_phase
 
 __all__ = [
     "add_world_arguments",
+    "check_out_dir",
+    "check_plot",
+    "check_writable",
     "json_safe",
     "nonneg_int",
     "parse_params",
@@ -110,21 +115,68 @@ def json_safe(obj: Any) -> Any:
     return obj
 
 
-def check_writable(path: str | os.PathLike) -> Path:
-    """Validate an output file path before any work (its folder must exist or be creatable)."""
+def _creatable(p: Path, flag: str) -> None:
+    """``p`` (file or folder) can be created: every existing ancestor is a folder and the
+    nearest one accepts a new file (probed with a temporary file, removed at once)."""
+    probe = p if p.is_dir() else p.parent
+    probe = Path(os.path.abspath(probe))
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir():
+        raise InputError(f"{flag} {p}: {probe} is a file, not a folder")
+    try:
+        with tempfile.TemporaryFile(dir=probe):
+            pass
+    except OSError as exc:
+        raise InputError(f"{flag} {p}: cannot write in {probe} ({exc.strerror or exc})") from None
+
+
+def plot_formats() -> set[str]:
+    """File suffixes matplotlib can write (``png``, ``pdf``, ``svg``, ...)."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    return set(FigureCanvasBase.get_supported_filetypes())
+
+
+def check_writable(
+    path: str | os.PathLike,
+    flag: str = "--out",
+    *,
+    suffixes: set[str] | None = None,
+) -> Path:
+    """Validate an output *file* before any work: not a folder, its folder creatable and
+    writable, and (if given) its suffix one of ``suffixes`` (without the dot)."""
     p = Path(path)
-    if p.exists() and p.is_dir():
-        raise InputError(f"--out {p}: is a directory")
-    parent = p.parent if str(p.parent) else Path(".")
-    if parent.exists() and not parent.is_dir():
-        raise InputError(f"--out {p}: {parent} is not a directory")
+    if p.is_dir():
+        raise InputError(f"{flag} {p}: is a folder, a file name is needed")
+    if suffixes is not None:
+        ext = p.suffix.lower().lstrip(".")
+        if ext not in suffixes:
+            raise InputError(
+                f"{flag} {p}: unknown file type {p.suffix or '(none)'!r} "
+                f"(known: {', '.join(sorted(suffixes))})"
+            )
+    _creatable(p, flag)
+    return p
+
+
+def check_plot(path: str | os.PathLike, flag: str = "--plot") -> Path:
+    """Validate a figure file: writable, and a format matplotlib can write."""
+    return check_writable(path, flag, suffixes=plot_formats())
+
+
+def check_out_dir(path: str | os.PathLike, flag: str = "--out") -> Path:
+    """Validate an output *folder* before any work: a folder or creatable as one."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise InputError(f"{flag} {p}: exists and is not a folder")
+    _creatable(p, flag)
     return p
 
 
 def write_json(path: str | os.PathLike, data: Any) -> None:
-    """Write strict JSON atomically (temporary file renamed into place)."""
+    """Write strict JSON atomically (no temporary file is left behind on failure)."""
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    tmp = p.with_name(f".{p.name}.tmp")
-    tmp.write_text(json.dumps(json_safe(data), indent=1, allow_nan=False) + "\n", encoding="utf-8")
-    os.replace(tmp, p)
+    text = json.dumps(json_safe(data), indent=1, allow_nan=False) + "\n"
+    write_text_atomic(p, text)

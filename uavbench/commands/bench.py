@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from ..errors import InputError, input_phase
-from ._common import nonneg_int, positive_float, positive_int
+from ._common import check_out_dir, nonneg_int, positive_float, positive_int
 
 HELP = "benchmark planners with OMPL's Benchmark: logs, benchmark.db (Planner Arena), report"
 
@@ -99,6 +99,7 @@ def run(args: argparse.Namespace) -> int:
 
     with input_phase():
         cfg = config_from_args(args)
+        check_out_dir(cfg.out)
         worlds = validate_sweep(cfg)
     res = run_sweep(cfg, worlds=worlds, argv=sys.argv)
     for s in res.failed_shards:

@@ -7,6 +7,7 @@ import argparse
 from ..errors import input_phase
 from ._common import (
     add_world_arguments,
+    check_plot,
     check_writable,
     nonneg_int,
     parse_params,
@@ -51,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
     world = world_from_args(args)
     with input_phase():
         out = check_writable(args.out)
-        plot = check_writable(args.plot) if args.plot else None
+        plot = check_plot(args.plot) if args.plot else None
         params = parse_params(args.param)
         registry.resolve(args.planner)
     label = world_label(args, world)

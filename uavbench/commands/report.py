@@ -7,6 +7,7 @@ import sqlite3
 from pathlib import Path
 
 from ..errors import InputError, input_phase
+from ._common import check_out_dir
 
 HELP = "write report.md, report.html and PNG figures from a benchmark database"
 
@@ -39,6 +40,7 @@ def _effort(text: str) -> int | str:
 def run(args: argparse.Namespace) -> int:
     from ..benchmark.report import write_report
 
+    check_out_dir(args.out)
     db = Path(args.db)
     if not db.is_file():
         raise InputError(f"{db}: no such database file")

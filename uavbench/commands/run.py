@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from ..errors import input_phase
+from ._common import check_out_dir
 
 HELP = "the main job: benchmark the planners, fly the winner's path, write one report"
 
@@ -30,6 +31,7 @@ def run(args: argparse.Namespace) -> int:
 
     out = args.out or f"reports/{args.preset}"
     with input_phase():
+        check_out_dir(out)
         plan = prepare(out, args.preset, args.config)
     code = execute(plan, argv=sys.argv)
     print(f"report: {out}/index.md and {out}/index.html")
