@@ -27,7 +27,7 @@ from typing import Any
 
 from ompl import base as ob
 
-__all__ = ["STOP_REASONS", "InstrumentedPlanner", "RunRecord", "parse_settings"]
+__all__ = ["STOP_REASONS", "FailedPlanner", "InstrumentedPlanner", "RunRecord", "parse_settings"]
 
 #: What ended a run (the ``stopped_by`` column): the collision-check budget, OMPL's time
 #: (or memory) limit, the planner itself returning with an exact solution (first-solution
@@ -86,6 +86,12 @@ def _points(path: ob.Path, dim: int) -> list[tuple[float, ...]]:
     return [tuple(s[i] for i in range(dim)) for s in states]
 
 
+def _last_line(text: str) -> str:
+    """The last line of a traceback: ``ExceptionType: message``."""
+    lines = text.strip().splitlines()
+    return lines[-1] if lines else "unknown error"
+
+
 def parse_settings(text: str) -> dict[str, str]:
     """Parse ``Planner.printSettings()`` ("Declared parameters ...:\\nname = value")."""
     out: dict[str, str] = {}
@@ -94,6 +100,18 @@ def parse_settings(text: str) -> dict[str, str]:
         if sep and name.strip() and " " not in name.strip():
             out[name.strip()] = value.strip()
     return out
+
+
+class FailedPlanner(ob.Planner):
+    """Stands in for a planner that could not be constructed: every run is a CRASH
+    carrying ``error``, so the benchmark records it and goes on with the others."""
+
+    def __init__(self, si: ob.SpaceInformation, name: str, error: str) -> None:
+        super().__init__(si, name)
+        self.last_error = error
+
+    def solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
+        return ob.PlannerStatus(ob.PlannerStatus.CRASH)
 
 
 class InstrumentedPlanner(ob.Planner):
@@ -140,7 +158,16 @@ class InstrumentedPlanner(ob.Planner):
         # run must start from the problem's own threshold
         self._threshold = opt.getCostThreshold() if opt is not None else None
         self.inner.setProblemDefinition(pdef)
-        self.inner.setup()
+        self._setup_inner()
+
+    def _setup_inner(self) -> None:
+        # an exception escaping into C++ would abort the whole benchmark: keep it, and
+        # report every run of this planner as a CRASH with its message
+        self._setup_error: str | None = None
+        try:
+            self.inner.setup()
+        except Exception:
+            self._setup_error = "setup: " + _last_line(traceback.format_exc(limit=3))
 
     def clear(self) -> None:
         super().clear()
@@ -148,21 +175,29 @@ class InstrumentedPlanner(ob.Planner):
         threshold = getattr(self, "_threshold", None)
         if pdef is not None and threshold is not None:
             pdef.getOptimizationObjective().setCostThreshold(threshold)
-        self.inner.clear()
+        try:
+            self.inner.clear()
+        except Exception:
+            self._setup_error = "clear: " + _last_line(traceback.format_exc(limit=3))
+            return
         # Set up again after clearing: OMPL 2.0.1's AORRTC keeps its old cost bound through
         # clear() and only resets it in setup() (measured: every run after the first then
         # times out). setup() after clear() is harmless for every other planner.
         if self.getProblemDefinition() is not None:
-            self.inner.setup()
+            self._setup_inner()
         self.record = RunRecord()
 
     def solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
         rec = RunRecord(budget_checks=self.budget_checks)
         self.record = rec
+        if getattr(self, "_setup_error", None):
+            rec.error, rec.status, rec.stopped_by = self._setup_error, "Crash", "crash"
+            rec.solve_time = 0.0
+            return ob.PlannerStatus(ob.PlannerStatus.CRASH)
         try:
             return self._solve(ptc, rec)
         except Exception:
-            rec.error = traceback.format_exc(limit=3).strip().splitlines()[-1]
+            rec.error = _last_line(traceback.format_exc(limit=3))
             rec.status = "Crash"
             rec.stopped_by = "crash"
             return ob.PlannerStatus(ob.PlannerStatus.CRASH)
@@ -238,7 +273,7 @@ class InstrumentedPlanner(ob.Planner):
         try:
             status = self.inner.solve(inner_ptc)
         except Exception:  # a planner must never abort the benchmark
-            rec.error = traceback.format_exc(limit=3).strip().splitlines()[-1]
+            rec.error = _last_line(traceback.format_exc(limit=3))
             status = ob.PlannerStatus(ob.PlannerStatus.CRASH)
         rec.solve_time = clock() - t0
         rec.state_checks = checker.state_checks

@@ -157,7 +157,10 @@ def validate_sweep(cfg: BenchConfig) -> list[tuple[str, CylinderWorld, WorldSpec
         try:
             for name in configured:
                 base, vparams = variants[name]
-                planner = registry.resolve(base).allocate(problem.si)
+                try:
+                    planner = registry.resolve(base).allocate(problem.si)
+                except Exception:  # the planner itself fails: its runs record the crash
+                    continue
                 try:
                     registry.apply_params(planner, {**vparams, **cfg.params.get(name, {})})
                 except ValueError as exc:

@@ -24,7 +24,7 @@ from typing import Any
 
 from .collision import ExactChecker
 from .config import split_variant
-from .instrument import InstrumentedPlanner, RunRecord
+from .instrument import FailedPlanner, InstrumentedPlanner, RunRecord
 from .world import world_from_dict
 
 __all__ = ["PROGRESS_PREFIX", "run_shard"]
@@ -88,6 +88,7 @@ def _progress_rows(rec: RunRecord, interval: float, horizon: float) -> list[dict
         + [(float(t), int(n)) for (t, _), n in stamped]
     )
     final = samples[-1][1] if samples else rec.checks
+    horizon = horizon if math.isfinite(horizon) and horizon > 0 else 0.0
     interval = max(interval, horizon / MAX_GRID_ROWS)
     times = {round(i * interval, 9) for i in range(int(horizon / interval) + 1)}
     times.update(round(t, 9) for t, _ in events)
@@ -125,10 +126,13 @@ def run_shard(spec: dict[str, Any]) -> None:
     verifier = ExactChecker(world)  # independent counts: never pollutes the planner's effort
     base, vparams = split_variant(spec["planner"])
     entry = registry.resolve(base)
-    inner = entry.allocate(problem.si)
     params = {**vparams, **(spec.get("params") or {})}
-    if params:
-        registry.apply_params(inner, params)
+    try:
+        inner = entry.allocate(problem.si)
+        if params:
+            registry.apply_params(inner, params)
+    except Exception as exc:  # every run of this planner is then a recorded crash
+        inner = FailedPlanner(problem.si, base, f"allocate: {type(exc).__name__}: {exc}")
     if spec["planner"] != base:
         inner.setName(spec["planner"])  # the variant's label is its name in the log
     wrapped = InstrumentedPlanner(
@@ -210,6 +214,7 @@ def run_shard(spec: dict[str, Any]) -> None:
             row[col] = value
         row["crashed BOOLEAN"] = rec.error is not None
         row["stopped by VARCHAR(16)"] = rec.stopped_by or "crash"
+        row["error VARCHAR(256)"] = (rec.error or "")[:256]
         for key, value in row.items():
             run[key] = _fmt(value)
     pe.common["language"] = entry.language

@@ -86,6 +86,46 @@ def _polyline_length(points: list[tuple[float, ...]]) -> float:
     return sum(math.dist(a, b) for a, b in zip(points[:-1], points[1:], strict=True))
 
 
+def _crashed(
+    entry,
+    world,
+    time_s,
+    planner_seed,
+    goal_tolerance,
+    world_label,
+    budget_checks,
+    error,
+    keep_planner,
+):
+    """The result of a planner that raised before it could run."""
+    result = PlanResult(
+        planner=entry.name,
+        language=entry.language,
+        solved=False,
+        status="Crash",
+        waypoints=[],
+        length_m=None,
+        planning_time_s=0.0,
+        state_checks=0,
+        segment_checks=0,
+        stopped_by="crash",
+        budget_checks=budget_checks,
+        first_solution_time_s=None,
+        world=world_label or world.name,
+        world_name=world.name,
+        dim=world.dim,
+        straight_line_m=world.straight_line_m,
+        time_limit_s=float(time_s),
+        planner_seed=planner_seed,
+        goal_tolerance_m=goal_tolerance,
+        exactly_valid=False,
+        min_clearance_m=None,
+        goal_appended=False,
+        error=error,
+    )
+    return (result, None, None) if keep_planner else result
+
+
 def plan_once(
     world: CylinderWorld,
     planner_name: str,
@@ -115,13 +155,27 @@ def plan_once(
     if planner_seed is not None:
         seed_ompl(planner_seed)
     problem = build_problem(world, goal_tolerance=goal_tolerance)
-    planner = entry.allocate(problem.si)
+    try:
+        planner = entry.allocate(problem.si)
+    except Exception as exc:  # the planner itself failed: a result, not bad input
+        problem.close()
+        return _crashed(
+            entry,
+            world,
+            time_s,
+            planner_seed,
+            goal_tolerance,
+            world_label,
+            budget_checks,
+            f"allocate: {type(exc).__name__}: {exc}",
+            keep_planner,
+        )
     applied: dict[str, Any] = {}
     if planner_seed is not None and hasattr(planner, "set_param"):
         planner.set_param("seed", planner_seed)
         applied["seed"] = planner_seed
     if params:
-        applied.update(registry.apply_params(planner, params))
+        applied.update(registry.apply_params(planner, params))  # ValueError: bad input
     wrapped = InstrumentedPlanner(
         problem.si, planner, problem.checker, world.dim, budget_checks=budget_checks
     )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from ..errors import input_phase
 from ._common import (
@@ -70,14 +71,18 @@ def run(args: argparse.Namespace) -> int:
         )
     if plot is not None:
         res, planner, problem = res
-        try:
-            from ..plotting import plot_plan
+        if problem is not None:  # None: the planner crashed before it could run
+            try:
+                from ..plotting import plot_plan
 
-            plot_plan(world, res, planner, plot)
-        finally:
-            problem.close()
-            del planner
+                plot_plan(world, res, planner, plot)
+            finally:
+                problem.close()
+                del planner
     write_json(out, res.to_dict())
+    if res.stopped_by == "crash":
+        print(f"uavbench plan: {res.planner} crashed: {res.error} -> {out}", file=sys.stderr)
+        return 1
     state = "solved" if res.solved else "no exact solution"
     length = f", {res.length_m:.2f} m" if res.length_m is not None else ""
     effort = f", {res.state_checks + res.segment_checks} checks, stopped by {res.stopped_by}"
