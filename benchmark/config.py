@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import tomllib
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -45,6 +46,7 @@ __all__ = [
     "ConfigError",
     "WorldSpec",
     "load_config",
+    "safe_name",
     "split_variant",
 ]
 
@@ -324,20 +326,38 @@ def load_config(path: str | Path | None = None, **overrides: Any) -> BenchConfig
     return cfg
 
 
+_UNSAFE = re.compile(r"[^A-Za-z0-9_.+-]")
+
+
+def safe_name(name: str) -> str:
+    """``name`` as a file-name component (experiment logs, shard files)."""
+    return _UNSAFE.sub("_", name)
+
+
+def _source(spec: WorldSpec) -> str:
+    return {"builtin": "built-in", "file": "file", "seed": "seed"}[spec.kind] + f" {spec.value}"
+
+
 def load_worlds(cfg: BenchConfig) -> list[tuple[str, CylinderWorld, WorldSpec]]:
-    """Load every world (errors name the world), with unique experiment names."""
+    """Load every world (errors name the world); each becomes one experiment.
+
+    Experiment names are the worlds' names. Two worlds whose names are equal, or differ
+    only in characters that file names cannot hold (``a b`` and ``a_b``), would share
+    their experiment's files, so they are refused, naming both sources.
+    """
     out: list[tuple[str, CylinderWorld, WorldSpec]] = []
-    seen: dict[str, int] = {}
+    seen: dict[str, WorldSpec] = {}
     for spec in cfg.worlds:
         try:
             world = spec.load()
         except WorldError as exc:
             raise ConfigError(f"worlds: {exc}") from None
-        name = world.name
-        if name in seen:
-            seen[name] += 1
-            name = f"{name}_{seen[name]}"
-        else:
-            seen[name] = 1
-        out.append((name, world, spec))
+        key = safe_name(world.name)
+        if key in seen:
+            raise ConfigError(
+                f"worlds: {_source(seen[key])} and {_source(spec)} both give the experiment "
+                f"name {key!r}; give the worlds distinct names"
+            )
+        seen[key] = spec
+        out.append((world.name, world, spec))
     return out
