@@ -96,7 +96,10 @@ class Report:
                     "<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in r) + "</tr>"
                     for r in rows
                 )
-                body.append(f"<table><thead><tr>{th}</tr></thead><tbody>{trs}</tbody></table>")
+                body.append(
+                    f'<div class="wide"><table><thead><tr>{th}</tr></thead>'
+                    f"<tbody>{trs}</tbody></table></div>"
+                )
             elif kind == "img":
                 path, caption = val
                 data = base64.b64encode(Path(path).read_bytes()).decode("ascii")
@@ -109,7 +112,8 @@ class Report:
             "body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;"
             "padding:0 1em;line-height:1.45;color:#222}table{border-collapse:collapse;"
             "margin:1em 0;font-size:0.9em}td,th{border:1px solid #ccc;padding:3px 7px;"
-            "text-align:right}th{background:#f3f3f3}td:first-child{text-align:left}"
+            "text-align:right;white-space:nowrap}th{background:#f3f3f3}"
+            "td:first-child{text-align:left}.wide{overflow-x:auto}"
             "img{max-width:100%}figcaption{font-size:0.9em;color:#555}code{background:#f4f4f4}"
         )
         return (
@@ -124,4 +128,5 @@ def inline_markdown(text: str) -> str:
     t = html.escape(text)
     t = re.sub(r"`([^`]+)`", r"<code>\1</code>", t)
     t = re.sub(r"\*\*([^*]+)\*\*", r"<b>\1</b>", t)
+    t = re.sub(r"\[([^\]]+)\]\(([^)\s]+)\)", r'<a href="\2">\1</a>', t)
     return t

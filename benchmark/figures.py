@@ -231,7 +231,7 @@ def fig_sampling(runs: pd.DataFrame, planners: list[str], path: Path, title: str
     )
     r = r.assign(tree=tree)
     med = r.groupby("planner")[["samples", "tree", "path_points_greedy"]].median().loc[present]
-    fig, ax = plt.subplots(figsize=(7.5, 3.4))
+    fig, ax = plt.subplots(figsize=(7.5, 3.8))
     x = np.arange(len(present))
     w = 0.27
     ax.bar(x - w, med["samples"], w, label="total samples")
@@ -258,6 +258,7 @@ def fig_sampling(runs: pd.DataFrame, planners: list[str], path: Path, title: str
     ax2.set_ylabel("utilisation ratio")
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = ax2.get_legend_handles_labels()
-    ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="upper right")
+    # below the axes: inside, it covered the bars of the last planner
+    ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.32), ncol=5)
     ax.set_title(title, fontsize=10)
     return save_figure(fig, path)

@@ -58,6 +58,11 @@ def _g(x: Any, digits: int = 3) -> str:
     return str(x)
 
 
+def _report_links(md: Path) -> str:
+    """Markdown links to a report and its HTML twin (relative to the index)."""
+    return f"[{md.as_posix()}]({md.as_posix()}) ([HTML]({md.with_suffix('.html').as_posix()}))"
+
+
 def _solved(runs, planner: str, col: str) -> np.ndarray:
     r = runs[(runs["planner"] == planner) & runs["ok"]]
     return r[col].to_numpy(float)
@@ -268,10 +273,24 @@ def _illustrations(doc, folder: Path) -> None:
         meta = _load(png.with_suffix(".json")) or {}
         name = str(meta.get("planner", png.stem))
         what = "paths (raw and greedy-shortened)" if "+greedy" in name else "path"
+        nodes = meta.get("plot_tree_nodes") or []
+        trees = (
+            f"its {len(nodes)} search tree{'s' if len(nodes) > 1 else ''} "
+            f"({' and '.join(str(n) for n in nodes)} nodes) and its {what}"
+            if nodes
+            else f"its {what} (the planner exposes no tree data)"
+        )
+        first = meta.get("first_solution_time_s")
+        timing = (
+            f"first solution at {_g(first)} s, final path at {_g(meta.get('planning_time_s'))} s "
+            f"(stopped by {meta.get('stopped_by', '?')})"
+            if meta.get("solved")
+            else "no exact solution"
+        )
         doc.image(
             png,
-            f"Illustrative single run of {name} on {meta.get('world_name', '?')} (planner "
-            f"seed {meta.get('planner_seed')}): its trees and {what}, "
+            f"One illustrative run of {name} on {meta.get('world_name', '?')} (planner "
+            f"seed {meta.get('planner_seed')}), not a statistic: {trees}; {timing}; "
             f"{_g(meta.get('length_m'), 5)} m",
         )
 
@@ -287,7 +306,7 @@ def _extra_section(doc, out: Path, name: str, info: dict) -> list[Ratio]:
     runs = load_runs(db)
     doc.h(info.get("title", name))
     rel = Path(info["report"])
-    doc.p(f"Full statistical report: `{rel}`; database `{db.relative_to(out)}`.")
+    doc.p(f"Full statistical report: {_report_links(rel)}; database `{db.relative_to(out)}`.")
     planners = planner_order(runs)
     experiments = list(dict.fromkeys(runs["experiment"]))
     if name == "paper_2d":
@@ -369,7 +388,7 @@ def write_index(out: str | Path) -> Path:
         doc.p(
             f"Straight line {float(row.get('straight_line', math.nan)):.2f} m; best path any "
             f"planner found {float(row['best_known']):.2f} m. Full statistical report: "
-            f"`{(bench / 'report' / 'report.md').relative_to(out)}` (HTML beside it), "
+            f"{_report_links((bench / 'report' / 'report.md').relative_to(out))}, "
             f"database `{db.relative_to(out)}` (opens in Planner Arena)."
         )
         doc.table(SUMMARY_HEADER, summary_rows(r, planners))

@@ -34,7 +34,42 @@ def _paths(result, planner) -> tuple[np.ndarray | None, np.ndarray | None]:
     return raw, final
 
 
-def plan_figure(world, result, planner):
+def _trees(planner) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The planner's search trees: ``trees()`` for ours, ``PlannerData`` for OMPL's."""
+    trees_fn = getattr(planner, "trees", None)
+    if callable(trees_fn):
+        return list(trees_fn())
+    from .planners import planner_data_trees
+
+    try:
+        return planner_data_trees(planner)
+    except Exception:  # a planner without usable planner data: draw no trees
+        return []
+
+
+#: How ``stopped_by`` reads in a figure title.
+_STOPPED = {
+    "budget": "check budget reached",
+    "time": "time limit reached",
+    "first_solution": "the planner stops at its first solution",
+    "returned": "the planner returned",
+    "crash": "crashed",
+}
+
+
+def _title(result) -> str:
+    """What the figure shows: the run's first-solution and final times, what stopped it."""
+    head = f"{result.planner} on {result.world_name}, one run: "
+    if not result.solved:
+        why = _STOPPED.get(result.stopped_by, result.stopped_by)
+        return head + f"no exact solution in {result.planning_time_s:.3f} s ({why})"
+    first = result.first_solution_time_s
+    first_txt = f"first solution at {first:.3f} s, " if first is not None else ""
+    why = _STOPPED.get(result.stopped_by, result.stopped_by)
+    return head + f"{first_txt}final path at {result.planning_time_s:.3f} s ({why})"
+
+
+def plan_figure(world, result, planner, trees=None):
     """The figure (not saved, not shown) for one planning result."""
     import matplotlib
 
@@ -43,17 +78,7 @@ def plan_figure(world, result, planner):
     import matplotlib.pyplot as plt
     from matplotlib.collections import LineCollection
 
-    trees = []
-    trees_fn = getattr(planner, "trees", None)
-    if callable(trees_fn):
-        trees = trees_fn()
-    else:
-        from .planners import planner_data_trees
-
-        try:
-            trees = planner_data_trees(planner)
-        except Exception:  # a planner without usable planner data: draw no trees
-            trees = []
+    trees = _trees(planner) if trees is None else trees
     raw, short = _paths(result, planner)
     if world.dim == 3:
         fig = plt.figure(figsize=(13, 6))
@@ -95,10 +120,10 @@ def plan_figure(world, result, planner):
                 ax.plot(
                     pts[:, 0], pts[:, 1], "-o", color=colour, lw=lw, ms=2, label=label, zorder=4
                 )
-    title = f"{result.planner} on {result.world}: "
-    title += "solved" if result.solved else "no exact solution"
-    title += f" in {result.planning_time_s:.3f} s"
-    fig.suptitle(title)
+    if not any(len(pts) >= 2 for pts, _ in trees):
+        note = axes[0].text2D if world.dim == 3 else axes[0].text
+        note(0.02, 0.02, "no tree data from this planner", transform=axes[0].transAxes, fontsize=8)
+    fig.suptitle(_title(result))
     axes[0].legend(loc="upper left", fontsize=8)
     if world.dim == 3:
         axes[1].set_title("seen from above")
@@ -110,12 +135,17 @@ def _length(pts: np.ndarray) -> float:
     return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum()) if len(pts) > 1 else 0.0
 
 
-def plot_plan(world, result, planner, png_path: str | os.PathLike) -> None:
-    """Draw world, trees and paths of one planning result into ``png_path``."""
+def plot_plan(world, result, planner, png_path: str | os.PathLike) -> list[int]:
+    """Draw world, trees and paths of one planning result into ``png_path``.
+
+    Returns the node count of each tree drawn (empty: the planner exposes none).
+    """
     import matplotlib.pyplot as plt
 
-    fig = plan_figure(world, result, planner)
+    trees = _trees(planner)
+    fig = plan_figure(world, result, planner, trees)
     try:
         fig.savefig(png_path, dpi=120)
     finally:
         plt.close(fig)
+    return [len(pts) for pts, _ in trees if len(pts) >= 2]

@@ -69,17 +69,19 @@ def run(args: argparse.Namespace) -> int:
             keep_planner=plot is not None,
             budget_checks=args.budget_checks,
         )
+    data = None
     if plot is not None:
         res, planner, problem = res
+        data = res.to_dict()
         if problem is not None:  # None: the planner crashed before it could run
             try:
                 from ..plotting import plot_plan
 
-                plot_plan(world, res, planner, plot)
+                data["plot_tree_nodes"] = plot_plan(world, res, planner, plot)
             finally:
                 problem.close()
                 del planner
-    write_json(out, res.to_dict())
+    write_json(out, data if data is not None else res.to_dict())
     if res.stopped_by == "crash":
         print(f"uavbench plan: {res.planner} crashed: {res.error} -> {out}", file=sys.stderr)
         return 1
