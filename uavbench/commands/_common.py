@@ -23,6 +23,8 @@ __all__ = [
     "parse_params",
     "positive_float",
     "positive_int",
+    "seed_int",
+    "time_limit",
     "world_from_args",
     "write_json",
 ]
@@ -58,6 +60,26 @@ def nonneg_int(text: str) -> int:
     return v
 
 
+def time_limit(text: str) -> float:
+    """A per-run time limit, s: positive, finite, at most OMPL's safe maximum."""
+    from ..benchmark.config import MAX_TIME_S
+
+    v = positive_float(text)
+    if v > MAX_TIME_S:
+        raise argparse.ArgumentTypeError(f"at most {MAX_TIME_S:g} s, got {text}")
+    return v
+
+
+def seed_int(text: str) -> int:
+    """A seed: an integer in [0, 2^64 - 1] (what numpy and OMPL accept)."""
+    from ..benchmark.config import MAX_SEED
+
+    v = nonneg_int(text)
+    if v > MAX_SEED:
+        raise argparse.ArgumentTypeError(f"must be at most 2^64 - 1, got {text}")
+    return v
+
+
 def add_world_arguments(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("world (default: the built-in dense250)")
     g.add_argument(
@@ -65,7 +87,7 @@ def add_world_arguments(p: argparse.ArgumentParser) -> None:
         metavar="FILE",
         help="world JSON file, or a built-in name (dense250, dense2d)",
     )
-    g.add_argument("--seed", type=nonneg_int, help="generate a world from this seed instead")
+    g.add_argument("--seed", type=seed_int, help="generate a world from this seed instead")
     g.add_argument("--cylinders", type=nonneg_int, help="cylinder count for --seed")
     g.add_argument("--dim", type=int, choices=(2, 3), default=3, help="dimension for --seed")
 

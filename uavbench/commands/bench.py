@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from ..errors import InputError, input_phase
-from ._common import check_out_dir, nonneg_int, positive_float, positive_int
+from ._common import check_out_dir, nonneg_int, positive_int, seed_int, time_limit
 
 HELP = "benchmark planners with OMPL's Benchmark: logs, benchmark.db (Planner Arena), report"
 
@@ -18,8 +18,8 @@ def _csv_ints(text: str) -> list[int]:
         raise argparse.ArgumentTypeError(
             f"expected comma-separated integers, got {text!r}"
         ) from None
-    if not vals or any(v < 0 for v in vals):
-        raise argparse.ArgumentTypeError(f"expected integers >= 0, got {text!r}")
+    if not vals or any(v < 0 or v >= 2**64 for v in vals):
+        raise argparse.ArgumentTypeError(f"expected integers in [0, 2^64 - 1], got {text!r}")
     return vals
 
 
@@ -40,7 +40,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dim", type=int, choices=(2, 3), help="dimension for --seeds")
     p.add_argument("--planners", type=_csv, help="comma-separated registry names")
     p.add_argument("--runs", type=positive_int, help="runs per planner and world")
-    p.add_argument("--time", type=positive_float, help="time limit per run, seconds")
+    p.add_argument("--time", type=time_limit, help="time limit per run, seconds")
     p.add_argument(
         "--budget-checks",
         type=positive_int,
@@ -49,7 +49,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--workers", type=positive_int, help="worker processes")
     p.add_argument("--out", help="output folder (rerun with the same folder to resume)")
-    p.add_argument("--seed", type=nonneg_int, help="base seed for every shard's RNG")
+    p.add_argument("--seed", type=seed_int, help="base seed for every shard's RNG")
     p.add_argument(
         "--param",
         action="append",

@@ -10,10 +10,11 @@ from ._common import (
     add_world_arguments,
     check_plot,
     check_writable,
-    nonneg_int,
     parse_params,
     positive_float,
     positive_int,
+    seed_int,
+    time_limit,
     world_from_args,
     world_label,
     write_json,
@@ -25,8 +26,8 @@ HELP = "plan once with a registered planner and write the exactly verified path 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_world_arguments(p)
     p.add_argument("--planner", required=True, help="registry name, X+greedy, or module:Class")
-    p.add_argument("--time", type=positive_float, required=True, help="time limit, seconds")
-    p.add_argument("--planner-seed", type=nonneg_int, help="seed for OMPL's RNG and our planners")
+    p.add_argument("--time", type=time_limit, required=True, help="time limit, seconds")
+    p.add_argument("--planner-seed", type=seed_int, help="seed for OMPL's RNG and our planners")
     p.add_argument(
         "--budget-checks",
         type=positive_int,

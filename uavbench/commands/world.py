@@ -5,13 +5,13 @@ from __future__ import annotations
 import argparse
 
 from ..errors import input_phase
-from ._common import check_writable, nonneg_int
+from ._common import check_writable, nonneg_int, seed_int
 
 HELP = "generate a dense-cylinder world (seeded) and write it as JSON"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--seed", type=nonneg_int, default=None, help="world seed (default: dense250's)")
+    p.add_argument("--seed", type=seed_int, default=None, help="world seed (default: dense250's)")
     p.add_argument("--cylinders", type=nonneg_int, help="number of cylinders (3-D 250, 2-D 60)")
     p.add_argument("--dim", type=int, choices=(2, 3), default=3)
     p.add_argument("--out", required=True, help="output JSON file")
