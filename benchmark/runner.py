@@ -245,7 +245,8 @@ def _write_config(out: Path, cfg: BenchConfig, shards: list[dict[str, Any]], arg
         "git": _git_commit(),
         "cpu": cpu_info(),
         "command": argv,
-        "rerun": f"uavbench bench --config {out / 'config.json'} --out {out}",
+        # relative: the folder can be moved (run it from inside the folder)
+        "rerun": "uavbench bench --config config.json --out .",
         "written_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
     tmp = out / ".config.json.tmp"

@@ -231,7 +231,8 @@ def methods_paragraph(
             f"goal tolerance {b.get('goal_tolerance')} m; OMPL path simplification "
             f"{'on' if b.get('simplify') else 'off'}. Base seed {b.get('seed')}; each shard's "
             "OMPL seed is derived from it and recorded in config.json, and "
-            f"`{config.get('rerun', 'uavbench bench --config config.json')}` reruns the sweep."
+            f"`{config.get('rerun', 'uavbench bench --config config.json --out .')}`, run in "
+            "the sweep's folder, reruns it."
         )
     parts.append(
         "Which code ran where: "

@@ -23,44 +23,105 @@ def small_world() -> CylinderWorld:
     return CylinderWorld((0, 0, 0), (40, 40, 15), tuple(cyl), (4, 4, 3), (34, 34, 10), name="small")
 
 
-@pytest.fixture(scope="module")
-def run_dir(tmp_path_factory):
+#: the tiny preset's budget per run (checks) and its generous time cap (s)
+BUDGET, CAP_S = 20_000, 30.0
+
+
+def tiny_presets(world_file):
     """A tiny preset: the chain on a small world, plus a 2-D and a densities sweep."""
     from uavbench.benchmark.config import BenchConfig, WorldSpec
     from uavbench.pipeline import Extra, Preset
 
-    tmp = tmp_path_factory.mktemp("run")
-    wf = tmp / "small.json"
-    save_world(small_world(), wf)
+    common = dict(runs=2, time=CAP_S, budget_checks=BUDGET, workers=2)
     main = BenchConfig(
         planners=("RRTConnect+greedy", "BDIPRRTstar+greedy"),
-        runs=2,
-        time=0.3,
-        workers=2,
-        worlds=(WorldSpec("file", str(wf)),),
+        worlds=(WorldSpec("file", str(world_file)),),
+        **common,
     )
     two_d = BenchConfig(
         planners=("PRRTstar", "BDIPRRTstar+greedy"),
-        runs=2,
-        time=0.3,
-        workers=2,
         worlds=(WorldSpec("seed", 0, 30, 2),),
+        **common,
     )
     dens = BenchConfig(
         planners=("BDIPRRTstar+greedy", "RRTConnect"),
-        runs=2,
-        time=0.3,
-        workers=2,
         worlds=tuple(WorldSpec("seed", s, n, 3) for n in (60, 100) for s in (0, 1)),
+        **common,
     )
-    presets = {
+    return {
         "tiny": lambda: Preset(
             main, (Extra("paper_2d", "2-D", two_d), Extra("densities", "Densities", dens))
         )
     }
-    out = tmp / "out"
-    code = run_pipeline(out, preset="tiny", presets=presets)
+
+
+@pytest.fixture(scope="module")
+def world_file(tmp_path_factory):
+    wf = tmp_path_factory.mktemp("world") / "small.json"
+    save_world(small_world(), wf)
+    return wf
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory, world_file):
+    out = tmp_path_factory.mktemp("run") / "out"
+    code = run_pipeline(out, preset="tiny", presets=tiny_presets(world_file))
     return out, code
+
+
+@pytest.fixture(scope="module")
+def second_run_dir(tmp_path_factory, world_file):
+    out = tmp_path_factory.mktemp("again") / "out"
+    code = run_pipeline(out, preset="tiny", presets=tiny_presets(world_file))
+    return out, code
+
+
+#: a number followed by a time unit ("0.31 s", "12 s)")
+_SECONDS = re.compile(r"[-+]?\d[\d.]*(?:e[-+]?\d+)?\s?s\b")
+#: a column or row label that names a time (its numbers may differ between runs)
+_TIME_LABEL = re.compile(r"\(s\)|\btime\b|seconds|wall|\bt first\b", re.IGNORECASE)
+
+
+def _comparable(md: str) -> list[str]:
+    """The index with every time masked: what must be identical between two runs."""
+    lines, header = [], None
+    for line in md.splitlines():
+        if not line.startswith("|"):
+            header = None
+            if re.search(r"\btimes?\b", line) and not line.startswith(("#", "!", "*")):
+                line = re.sub(r"\d[\d.]*(?:e[-+]?\d+)?", "<n>", line)  # a statement on times
+            lines.append(_SECONDS.sub("<s>", line))
+            continue
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if header is None:
+            header = cells
+            lines.append(line)
+            continue
+        if set(line) <= set("|-"):
+            lines.append(line)
+            continue
+        if _TIME_LABEL.search(cells[0]):  # a row that is a time (e.g. "solve time (s)")
+            continue
+        keep = [c for h, c in zip(header, cells, strict=False) if not _TIME_LABEL.search(h)]
+        lines.append("| " + " | ".join(_SECONDS.sub("<s>", c) for c in keep) + " |")
+    return lines
+
+
+def test_two_runs_give_the_same_index_apart_from_times(run_dir, second_run_dir):
+    (a, code_a), (b, code_b) = run_dir, second_run_dir
+    assert code_a == code_b == 0
+    la = _comparable((a / "index.md").read_text())
+    lb = _comparable((b / "index.md").read_text())
+    numbers = [ln for ln in la if re.search(r"\d\.\d", ln)]
+    assert len(numbers) > 30  # lengths, clearances, tracking errors survive the masking
+    assert la == lb, [(x, y) for x, y in zip(la, lb, strict=False) if x != y][:5]
+    for f in ("path.json", "trajectory/traj.json"):
+        ja, jb = json.loads((a / f).read_text()), json.loads((b / f).read_text())
+        ja.pop("solve_time_s", None), jb.pop("solve_time_s", None)
+        assert ja.get("waypoints") == jb.get("waypoints")
+    assert (a / "tracking" / "prescribed_nominal" / "track.csv").read_bytes() == (
+        b / "tracking" / "prescribed_nominal" / "track.csv"
+    ).read_bytes()
 
 
 def test_every_output_exists(run_dir):
