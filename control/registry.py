@@ -4,17 +4,22 @@ Built-in names: ``prescribed`` (:class:`~uavbench.control.prescribed.PrescribedT
 and ``baseline`` (:class:`~uavbench.control.baseline.GeometricController`). A factory is called
 as ``factory(params=QuadrotorParams, **options)`` and returns a controller
 (``controller(t, state, reference) -> Command``).
+
+Installed distributions add controllers by name in the entry-point group
+``uavbench.controllers`` (``mypd = "mypkg.control:MyPD"``), read only when a name is not
+registered (docs/plugins.md). A plug-in may not take a registered name.
 """
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Callable
 from typing import Any
 
+from ..core.loader import discover, load_object
 from .params import PAPER_QUADROTOR, QuadrotorParams
 
 __all__ = [
+    "PLUGIN_GROUP",
     "UnknownControllerError",
     "known_controllers",
     "make_controller",
@@ -32,6 +37,8 @@ _BUILTIN = {
     "baseline": "uavbench.control.baseline:GeometricController",
 }
 _REGISTRY: dict[str, Callable[..., Any] | str] = dict(_BUILTIN)
+#: Entry-point group in which installed distributions declare controllers.
+PLUGIN_GROUP = "uavbench.controllers"
 
 
 def register_controller(name: str, factory: Callable[..., Any] | str) -> None:
@@ -41,16 +48,19 @@ def register_controller(name: str, factory: Callable[..., Any] | str) -> None:
     _REGISTRY[name] = factory
 
 
-def known_controllers() -> tuple[str, ...]:
-    return tuple(_REGISTRY)
+def known_controllers(plugins: bool = False) -> tuple[str, ...]:
+    """Registered names; with ``plugins``, also the installed plug-ins' (reads metadata)."""
+    if not plugins:
+        return tuple(_REGISTRY)
+    return (*_REGISTRY, *sorted(_plugins().plugins))
+
+
+def _plugins():
+    return discover(PLUGIN_GROUP, reserved=set(_REGISTRY))
 
 
 def _load(spec: str) -> Callable[..., Any]:
-    mod, _, attr = spec.partition(":")
-    try:
-        return getattr(importlib.import_module(mod), attr)
-    except (ImportError, AttributeError) as exc:
-        raise UnknownControllerError(f"controller {spec!r}: cannot import ({exc})") from None
+    return load_object(spec, what="controller", error=UnknownControllerError)
 
 
 def make_controller(name: str, params: QuadrotorParams = PAPER_QUADROTOR, **options: Any) -> Any:
@@ -61,11 +71,21 @@ def make_controller(name: str, params: QuadrotorParams = PAPER_QUADROTOR, **opti
     UnknownControllerError
     """
     entry = _REGISTRY.get(name)
-    if entry is None:
-        if ":" not in name:
-            raise UnknownControllerError(
-                f"unknown controller {name!r}; known: {', '.join(known_controllers())}"
-            )
+    if entry is None and ":" in name:
         entry = name
-    factory = _load(entry) if isinstance(entry, str) else entry
+    if entry is None:
+        scan = _plugins()
+        if name not in scan.plugins:
+            for line in scan.problems:
+                if line.startswith(f"plug-in {name!r} "):
+                    raise UnknownControllerError(line)
+            raise UnknownControllerError(
+                f"unknown controller {name!r}; known: {', '.join(known_controllers(True))}"
+                " (or module.path:Class)"
+            )
+        factory = scan.plugins[name].load(error=UnknownControllerError)
+    else:
+        factory = _load(entry) if isinstance(entry, str) else entry
+    if not callable(factory):
+        raise UnknownControllerError(f"controller {name!r}: {factory!r} is not callable")
     return factory(params=params, **options)

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Mapping
+
+from ..core.loader import load_object
 
 __all__ = ["instantiate"]
 
@@ -18,5 +19,4 @@ def instantiate(table: Mapping[str, str], name: str, unknown: str):
         target = table[name]
     except KeyError:
         raise ValueError(f"{unknown} {name!r} (known: {', '.join(table)})") from None
-    mod, _, cls = target.partition(":")
-    return getattr(importlib.import_module(f"{__package__}.{mod}"), cls)()
+    return load_object(target, what=unknown.split(":")[0], package=__package__, error=ValueError)()
