@@ -352,8 +352,13 @@ def _with_greedy(entry: PlannerEntry) -> PlannerEntry:
     def allocate(si: ob.SpaceInformation) -> ob.Planner:
         return GreedyPlanner(si, entry.allocate(si), name)
 
-    language = "Python" if entry.language == "Python" else f"{entry.language} + Python greedy"
-    return PlannerEntry(name, allocate, language, f"{entry.name} followed by the greedy shortcut")
+    # the wrapper's solve is Python whatever X is; the registry records X's language as inner
+    return PlannerEntry(name, allocate, "Python", f"{entry.name} followed by the greedy shortcut")
 
 
-register_suffix("greedy", _with_greedy)
+register_suffix(
+    "greedy",
+    _with_greedy,
+    params=GreedyPlanner.declared_params(),
+    description="X followed by the greedy shortcut (paper §3.1.2)",
+)

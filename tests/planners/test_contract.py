@@ -47,7 +47,7 @@ def test_registry_lists_ours():
     names = known_planners()
     for n in ("PRRTstar", "BDIPRRTstar", "BiTRRT", "BiTRRTclearance", "RRTstar", "RRTConnect"):
         assert n in names
-    assert resolve("RRTConnect+greedy").language == "C++ + Python greedy"
+    assert resolve("RRTConnect+greedy").language_text == "Python around C++"
     assert resolve("BDIPRRTstar+greedy").language == "Python"
 
 
