@@ -23,6 +23,15 @@ Schema (every key optional; unknown keys are errors)::
     [params.BDIPRRTstar]      # planner parameters by registry name
     k_e = 1.5
 
+    [sweep.BDIPRRTstar]       # a grid: the cartesian product, appended to planners
+    k_e = [1.1, 1.3, 1.5]     # (lists, "a:b:step" ranges or one fixed value; variants.py)
+
+Planner labels may be variants, ``Name[k=v,...]``, with ``k=a:b:step`` ranges; ranges and
+grids are expanded when the configuration is loaded (``benchmark/variants.py``), so
+``planners`` holds one label per configuration and a written ``config.json`` reruns the
+same sweep. ``planners`` given as an override (``--planners``) replaces the file's
+``planners`` and ``sweep`` together.
+
 A ``config.json`` written by a previous ``uavbench bench`` is also accepted (its
 ``bench`` object has this schema), so one command reruns an experiment.
 """
@@ -36,6 +45,8 @@ from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from . import variants
+from .variants import VariantError, expand_variants
 from .world import BUILTIN_WORLDS, CylinderWorld, WorldError, generate_world, load_world
 
 __all__ = [
@@ -66,23 +77,12 @@ class ConfigError(ValueError):
 def split_variant(label: str) -> tuple[str, dict[str, str]]:
     """``"BDIPRRTstar[k_e=1.1,shell_p=0.9]"`` → ``("BDIPRRTstar", {...})``.
 
-    A planner *variant* is a registry name with parameters in brackets; its label is its
-    name in the logs, so one experiment can hold several configurations of one planner
-    (ablations, sensitivity sweeps).
+    :func:`uavbench.benchmark.variants.split_variant`, raising :class:`ConfigError`.
     """
-    label = label.strip()
-    if not label.endswith("]") or "[" not in label:
-        if "[" in label or "]" in label:
-            raise ConfigError(f"planners: malformed variant {label!r} (expected Name[k=v,...])")
-        return label, {}
-    base, _, inner = label[:-1].partition("[")
-    params: dict[str, str] = {}
-    for item in inner.split(","):
-        key, sep, value = item.partition("=")
-        if not sep or not key.strip() or not base.strip():
-            raise ConfigError(f"planners: malformed variant {label!r} (expected Name[k=v,...])")
-        params[key.strip()] = value.strip()
-    return base.strip(), params
+    try:
+        return variants.split_variant(label)
+    except VariantError as exc:
+        raise ConfigError(str(exc)) from None
 
 
 @dataclass(frozen=True)
@@ -168,7 +168,7 @@ _SCALARS = (
     "progress_interval",
     "simplify",
 )
-_KEYS = {*_SCALARS, "planners", "worlds", "seeds", "cylinders", "dim", "params"}
+_KEYS = {*_SCALARS, "planners", "worlds", "seeds", "cylinders", "dim", "params", "sweep"}
 
 
 def _world_specs_from(
@@ -232,6 +232,11 @@ def _from_mapping(data: dict[str, Any], base: Path) -> dict[str, Any]:
         if not isinstance(params, dict) or not all(isinstance(v, dict) for v in params.values()):
             raise ConfigError("params: must be a table of tables ([params.PlannerName])")
         out["params"] = {k: dict(v) for k, v in params.items()}
+    if "sweep" in data:
+        sweep = data["sweep"]
+        if not isinstance(sweep, dict) or not all(isinstance(v, dict) for v in sweep.values()):
+            raise ConfigError("sweep: must be a table of tables ([sweep.PlannerName])")
+        out["sweep"] = {k: dict(v) for k, v in sweep.items()}
     for key, typ in (("runs", int), ("workers", int), ("seed", int)):
         if key in out and (isinstance(out[key], bool) or not isinstance(out[key], typ)):
             raise ConfigError(f"{key}: must be an integer, got {out[key]!r}")
@@ -276,10 +281,16 @@ def load_config(path: str | Path | None = None, **overrides: Any) -> BenchConfig
         )
     elif world_keys["cylinders"] is not None:
         raise ConfigError("cylinders: needs seeds")
+    sweep = fields.pop("sweep", None)
+    if overrides.get("planners") is not None:
+        fields["planners"], sweep = overrides.pop("planners"), None
+    if "planners" in fields or sweep:
+        try:
+            fields["planners"] = expand_variants(fields.get("planners", ()), sweep)
+        except VariantError as exc:
+            raise ConfigError(str(exc)) from None
     for key, value in overrides.items():
         if value is not None:
-            if key == "planners":
-                value = tuple(value)
             fields[key] = value
     cfg = replace(BenchConfig(), **fields)
     cfg.validate()

@@ -23,8 +23,14 @@ def _csv_ints(text: str) -> list[int]:
     return vals
 
 
-def _csv(text: str) -> list[str]:
-    vals = [x.strip() for x in text.split(",") if x.strip()]
+def _planner_list(text: str) -> list[str]:
+    # split on top-level commas only: Name[k=1,j=2],Other is two planners
+    from ..benchmark.variants import VariantError, split_planner_list
+
+    try:
+        vals = split_planner_list(text)
+    except VariantError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
     if not vals:
         raise argparse.ArgumentTypeError("expected at least one name")
     return vals
@@ -38,7 +44,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seeds", type=_csv_ints, help="generated worlds, e.g. 0,1,2")
     p.add_argument("--cylinders", type=nonneg_int, help="cylinder count for --seeds")
     p.add_argument("--dim", type=int, choices=(2, 3), help="dimension for --seeds")
-    p.add_argument("--planners", type=_csv, help="comma-separated registry names")
+    p.add_argument(
+        "--planners",
+        type=_planner_list,
+        help="comma-separated planner names; variants Name[k=v,...], ranges Name[k=a:b:step]",
+    )
     p.add_argument("--runs", type=positive_int, help="runs per planner and world")
     p.add_argument("--time", type=positive_float, help="time limit per run, seconds")
     p.add_argument("--workers", type=positive_int, help="worker processes")
