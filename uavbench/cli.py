@@ -23,6 +23,7 @@ COMMANDS = {
     "bench": "bench",
     "report": "report",
     "bench-perf": "bench_perf",
+    "planners": "planners",
     "trajectory": "trajectory",
     "track": "track",
     "run": "run",
