@@ -136,7 +136,7 @@ def _decimal(text: str, where: str) -> Decimal:
     try:
         d = Decimal(text.strip())
     except InvalidOperation:
-        raise VariantError(f"{where}: {text!r} is not a number") from None
+        raise VariantError(f"{where}: {text.strip()!r} is not a number") from None
     if not d.is_finite():
         raise VariantError(f"{where}: {text!r} must be finite")
     return d
@@ -213,7 +213,7 @@ def _expand_label(label: str) -> list[str]:
     axes: list[list[Any]] = []
     for key, value in params.items():
         if ":" in value:
-            axes.append(expand_range(value, f"planners: {label!r}: {key}"))
+            axes.append(expand_range(value, f"planners: {label!r} ({key})"))
         else:
             axes.append([value])
     return [

@@ -76,9 +76,8 @@ def make_controller(name: str, params: QuadrotorParams = PAPER_QUADROTOR, **opti
     if entry is None:
         scan = _plugins()
         if name not in scan.plugins:
-            for line in scan.problems:
-                if line.startswith(f"plug-in {name!r} "):
-                    raise UnknownControllerError(line)
+            if name in scan.refused:
+                raise UnknownControllerError(scan.refused[name])
             raise UnknownControllerError(
                 f"unknown controller {name!r}; known: {', '.join(known_controllers(True))}"
                 " (or module.path:Class)"

@@ -26,7 +26,17 @@ __all__ = ["LoadError", "Plugin", "PluginScan", "discover", "load_object", "one_
 
 
 class LoadError(ValueError):
-    """An import path that does not name a loadable object (the message is one line)."""
+    """An import path that does not name a loadable object (the message is one line).
+
+    Attributes
+    ----------
+    reason : str
+        What went wrong, without the leading ``what 'spec':``.
+    """
+
+    def __init__(self, message: str, reason: str = "") -> None:
+        super().__init__(message)
+        self.reason = reason or message
 
 
 def one_line(exc: BaseException) -> str:
@@ -62,20 +72,30 @@ def load_object(
         be imported (with the exception that stopped it, whatever its type: the module is the
         user's code), or a missing attribute.
     """
+    try:
+        return _load(spec, package)
+    except LoadError as exc:
+        message = f"{what} {spec!r}: {exc.reason}"
+        if error is LoadError:
+            raise LoadError(message, exc.reason) from None
+        raise error(message) from None
+
+
+def _load(spec: str, package: str | None) -> Any:
     module_name, sep, attr = spec.partition(":")
     module_name, attr = module_name.strip(), attr.strip()
     if not sep or not module_name or not attr or ":" in attr:
-        raise error(f"{what} {spec!r}: expected module.path:Name")
+        raise LoadError("expected module.path:Name")
     full = f"{package}.{module_name}" if package else module_name
     try:
         obj: Any = importlib.import_module(full)
     except Exception as exc:  # user code may raise anything while it is imported
-        raise error(f"{what} {spec!r}: cannot import {full!r} ({one_line(exc)})") from None
+        raise LoadError(f"cannot import {full!r} ({one_line(exc)})") from None
     for part in attr.split("."):
         try:
             obj = getattr(obj, part)
         except AttributeError:
-            raise error(f"{what} {spec!r}: module {full!r} has no attribute {attr!r}") from None
+            raise LoadError(f"module {full!r} has no attribute {attr!r}") from None
     return obj
 
 
@@ -108,12 +128,19 @@ class Plugin:
         """``"mypkg 1.0"``: where the plug-in comes from."""
         return f"{self.distribution} {self.version}"
 
+    def refusal(self, reason: str) -> str:
+        """The one line reporting this plug-in as unusable for ``reason``."""
+        return (
+            f"plug-in {self.name!r} of {self.source}: {reason}"
+            f" (entry point {self.name} = {self.value}, group {self.group})"
+        )
+
     def load(self, error: type[ValueError] = LoadError) -> Any:
         """Import the object; a failure raises ``error`` naming the distribution, on one line."""
         try:
-            return load_object(self.value, what=f"plug-in {self.name!r}", error=LoadError)
+            return _load(self.value, None)
         except LoadError as exc:
-            raise error(f"{exc} [entry point of {self.source}, group {self.group}]") from None
+            raise error(self.refusal(exc.reason)) from None
 
 
 @dataclass(frozen=True)
@@ -124,13 +151,18 @@ class PluginScan:
     ----------
     plugins : dict
         Usable plug-ins by name.
-    problems : tuple of str
-        One line per refused declaration (a name clashing with a built-in or declared twice,
-        an unusable name), naming the distribution.
+    refused : dict
+        Refused names (clashing with a built-in, declared twice, unusable), each with the
+        one line that says why, naming the distribution.
     """
 
     plugins: dict[str, Plugin]
-    problems: tuple[str, ...]
+    refused: dict[str, str]
+
+    @property
+    def problems(self) -> tuple[str, ...]:
+        """The lines of :attr:`refused`, in name order."""
+        return tuple(self.refused[n] for n in sorted(self.refused))
 
 
 def discover(
@@ -171,20 +203,19 @@ def discover(
                     Plugin(ep.name, ep.value, group, dist_name, version)
                 )
     plugins: dict[str, Plugin] = {}
-    problems: list[str] = []
+    refused: dict[str, str] = {}
     for name in sorted(found):
         decl = found[name]
-        sources = " and ".join(p.source for p in decl)
         why = valid(name) if valid is not None else None
-        if name in reserved:
-            problems.append(
-                f"plug-in {name!r} of {sources} refused: {name!r} is a built-in name"
-                f" (group {group}; rename the entry point)"
+        if len(decl) > 1:
+            sources = " and ".join(p.source for p in decl)
+            refused[name] = f"plug-in {name!r}: refused, declared by both {sources} (group {group})"
+        elif name in reserved:
+            refused[name] = decl[0].refusal(
+                f"refused, {name!r} is a built-in name; rename the entry point"
             )
-        elif len(decl) > 1:
-            problems.append(f"plug-in {name!r} refused: declared by both {sources} (group {group})")
         elif why:
-            problems.append(f"plug-in {name!r} of {sources} refused: {why} (group {group})")
+            refused[name] = decl[0].refusal(f"refused, {why}")
         else:
             plugins[name] = decl[0]
-    return PluginScan(plugins, tuple(problems))
+    return PluginScan(plugins, refused)

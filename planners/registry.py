@@ -154,9 +154,13 @@ class PlannerEntry:
     def language_text(self) -> str:
         """``"C++"``, ``"Python"``, or ``"Python around C++"`` for a Python modifier of a
         C++ planner (the text reports and logs show)."""
-        if self.inner is None or self.inner.language_text == self.language:
-            return self.language
-        return f"{self.language} around {self.inner.language_text}"
+        chain: list[str] = []
+        entry: PlannerEntry | None = self
+        while entry is not None:
+            if not chain or chain[-1] != entry.language:
+                chain.append(entry.language)
+            entry = entry.inner
+        return " around ".join(chain)
 
 
 _REGISTRY: dict[str, PlannerEntry] = {}
@@ -299,13 +303,15 @@ def _scan():
     return _SCAN["scan"]
 
 
+def _not_a_planner(spec: str, obj: Any) -> str | None:
+    if isinstance(obj, type) and issubclass(obj, ob.Planner):
+        return None
+    return f"{spec} is {type(obj).__name__}, not an ompl.base.Planner subclass"
+
+
 def _from_class(
-    name: str, cls: Any, spec: str, source: str, distribution: str | None, version: str | None
+    name: str, cls: Any, source: str, distribution: str | None, version: str | None
 ) -> PlannerEntry:
-    if not (isinstance(cls, type) and issubclass(cls, ob.Planner)):
-        raise UnknownPlannerError(
-            f"planner {name!r}: {spec} is {type(cls).__name__}, not an ompl.base.Planner subclass"
-        )
 
     def allocate(si: ob.SpaceInformation) -> ob.Planner:
         planner = cls(si)
@@ -329,18 +335,12 @@ def _plugin_entry(plugin: Plugin) -> PlannerEntry:
     entries = _SCAN["entries"]
     if plugin.name not in entries:
         cls = plugin.load(error=UnknownPlannerError)
-        try:
-            entry = _from_class(
-                plugin.name,
-                cls,
-                plugin.value,
-                "entry-point",
-                plugin.distribution,
-                plugin.version,
-            )
-        except UnknownPlannerError as exc:
-            raise UnknownPlannerError(f"{exc} [entry point of {plugin.source}]") from None
-        entries[plugin.name] = entry
+        why = _not_a_planner(plugin.value, cls)
+        if why:
+            raise UnknownPlannerError(plugin.refusal(why))
+        entries[plugin.name] = _from_class(
+            plugin.name, cls, "entry-point", plugin.distribution, plugin.version
+        )
     return entries[plugin.name]
 
 
@@ -388,15 +388,17 @@ def resolve(name: str) -> PlannerEntry:
         return replace(entry, name=name, inner=base, params=params)
     if ":" in name:
         obj = load_object(name, what="planner", error=UnknownPlannerError)
-        return _from_class(name, obj, name, "import-path", None, None)
+        why = _not_a_planner(name, obj)
+        if why:
+            raise UnknownPlannerError(f"planner {name!r}: {why}")
+        return _from_class(name, obj, "import-path", None, None)
     if name in _REGISTRY:
         return _REGISTRY[name]
     scan = _scan()
     if name in scan.plugins:
         return _plugin_entry(scan.plugins[name])
-    for line in scan.problems:
-        if line.startswith(f"plug-in {name!r} "):
-            raise UnknownPlannerError(line)
+    if name in scan.refused:
+        raise UnknownPlannerError(scan.refused[name])
     mods = ", ".join("X+" + s for s in sorted(_SUFFIXES))
     raise UnknownPlannerError(
         f"planner {name!r}: unknown (known: {', '.join(known_planners())}"
@@ -658,14 +660,12 @@ def check_params(name: str, params: Mapping[str, Any]) -> dict[str, Any] | None:
         As :func:`resolve` and :func:`apply_params`.
     """
     entry = resolve(name)
+    for key in params:
+        _refuse_name(key, name)
     if entry.params is None:
         return None if params else {}
     decl = {p.name: p for p in entry.params}
-    out = {}
-    for key, raw in params.items():
-        _refuse_name(key, name)
-        out[key] = _parse_declared(name, decl, key, raw)
-    return out
+    return {key: _parse_declared(name, decl, key, raw) for key, raw in params.items()}
 
 
 def allocate(

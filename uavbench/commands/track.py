@@ -20,15 +20,12 @@ MAX_STEPS = 20_000_000
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    from ..control.registry import known_controllers
-
     p.add_argument("--trajectory", required=True, metavar="FILE", help="traj.json to track")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument(
         "--controller",
-        choices=known_controllers(),
         default="prescribed",
-        help="controller (default prescribed)",
+        help="prescribed (default), baseline, an installed plug-in's name, or module:Class",
     )
     p.add_argument(
         "--disturbance",
