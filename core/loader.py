@@ -16,10 +16,8 @@ pays for reading the metadata (``benchmarks/bench_cli.py`` prints the cost).
 from __future__ import annotations
 
 import importlib
-import re
 from collections.abc import Callable
 from dataclasses import dataclass
-from importlib import metadata
 from typing import Any
 
 __all__ = ["LoadError", "Plugin", "PluginScan", "discover", "load_object", "one_line"]
@@ -187,21 +185,18 @@ def discover(
         A name declared by two distributions is refused for both (which one would win
         depends on the order of ``sys.path``: results must not).
     """
+    from importlib import metadata  # here, not at import: commands that never discover skip it
+
     found: dict[str, list[Plugin]] = {}
-    seen: set[str] = set()
-    for dist in metadata.distributions():
-        dist_name = dist.metadata["Name"] or "unknown distribution"
-        version = dist.version or "?"
-        # a distribution found twice on sys.path: the first one is the one Python imports
-        key = re.sub(r"[-_.]+", "-", dist_name).lower()
-        if key in seen:
-            continue
-        seen.add(key)
-        for ep in dist.entry_points:
-            if ep.group == group:
-                found.setdefault(ep.name, []).append(
-                    Plugin(ep.name, ep.value, group, dist_name, version)
-                )
+    # entry_points() reads only the entry_points.txt files (a distribution found twice on
+    # sys.path counts once, the first: the one Python imports); the METADATA of a
+    # distribution is parsed only when it declares something in the group (parsing every
+    # distribution's METADATA costs several times as much: benchmarks/bench_cli.py)
+    for ep in metadata.entry_points(group=group):
+        dist = ep.dist
+        dist_name = (dist.name if dist is not None else None) or "unknown distribution"
+        version = (dist.version if dist is not None else None) or "?"
+        found.setdefault(ep.name, []).append(Plugin(ep.name, ep.value, group, dist_name, version))
     plugins: dict[str, Plugin] = {}
     refused: dict[str, str] = {}
     for name in sorted(found):
