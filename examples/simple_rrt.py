@@ -1,10 +1,15 @@
 """A minimal user planner: plain RRT as an ``ompl.base.Planner`` subclass in Python.
 
-Plug it into any uavbench command by its import path (the module must be importable,
-e.g. from the current directory or on ``PYTHONPATH``)::
+Plug it into any uavbench command by its import path. The module must be importable: run
+from the repository root (the working directory is on the path), or put the folder that
+contains it on ``PYTHONPATH`` (``examples/``, never the repository root)::
 
     uavbench plan  --planner examples.simple_rrt:SimpleRRT --time 2 --out path.json
     uavbench bench --planners RRTConnect,examples.simple_rrt:SimpleRRT --runs 10
+    PYTHONPATH=examples uavbench plan --planner simple_rrt:SimpleRRT --time 2 --out path.json
+
+To ship a planner as a package that every command finds by name, see ``examples/plugin/``
+and docs/plugins.md.
 
 Only OMPL's interfaces are used (``si.isValid``, ``si.checkMotion``, the state space's
 bounds, the problem definition), so it runs on any OMPL problem. The optional methods
