@@ -27,6 +27,8 @@ from typing import Any
 
 from ompl import base as ob
 
+from ..planners import registry
+
 __all__ = ["STOP_REASONS", "FailedPlanner", "InstrumentedPlanner", "RunRecord", "parse_settings"]
 
 #: What ended a run (the ``stopped_by`` column): the collision-check budget, OMPL's time
@@ -147,7 +149,9 @@ class InstrumentedPlanner(ob.Planner):
         self.budget_checks = budget_checks
         self.effort_sample_s = float(effort_sample_s)
         self.record = RunRecord()
-        self.is_python = hasattr(inner, "stats")
+        # the registry decides by which class defines solve(); a Python planner's own
+        # statistics and progress are read only where it offers them
+        self.is_python = registry.language_of(inner) == "Python"
 
     # OMPL's contract -------------------------------------------------------------
     def setup(self) -> None:
@@ -312,6 +316,8 @@ class InstrumentedPlanner(ob.Planner):
         if not self.is_python:
             return
         rec = self.record
+        if not hasattr(self.inner, "stats"):
+            return
         try:
             rec.planner_stats = dict(self.inner.stats())
         except Exception as exc:

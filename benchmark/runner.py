@@ -150,19 +150,29 @@ def validate_sweep(cfg: BenchConfig) -> list[tuple[str, CylinderWorld, WorldSpec
     variants = {name: split_variant(name) for name in cfg.planners}
     for base, _ in variants.values():
         registry.resolve(base)
-    # parameters are validated by allocating each configured planner once
+    # parameters are checked against their declarations without allocating (a C++
+    # AORRTC dropped before setup() crashes the process); only planners that declare
+    # nothing are allocated once to try them
     configured = [n for n, (_, vp) in variants.items() if vp or cfg.params.get(n)]
-    if configured:
+    undeclared = []
+    for name in configured:
+        base, vparams = variants[name]
+        params = {**vparams, **cfg.params.get(name, {})}
+        try:
+            if registry.check_params(base, params) is None:
+                undeclared.append((name, base, params))
+        except ValueError as exc:
+            raise ConfigError(f"params of {name}: {exc}") from None
+    if undeclared:
         problem = build_problem(worlds[0][1], goal_tolerance=cfg.goal_tolerance)
         try:
-            for name in configured:
-                base, vparams = variants[name]
+            for name, base, params in undeclared:
                 try:
                     planner = registry.resolve(base).allocate(problem.si)
                 except Exception:  # the planner itself fails: its runs record the crash
                     continue
                 try:
-                    registry.apply_params(planner, {**vparams, **cfg.params.get(name, {})})
+                    registry.apply_params(planner, params)
                 except ValueError as exc:
                     raise ConfigError(f"params of {name}: {exc}") from None
                 assert isinstance(planner, ob.Planner)

@@ -217,7 +217,7 @@ def run_shard(spec: dict[str, Any]) -> None:
         row["error VARCHAR(256)"] = (rec.error or "")[:256]
         for key, value in row.items():
             run[key] = _fmt(value)
-    pe.common["language"] = entry.language
+    pe.common["language"] = entry.language_text
     for key, value in sorted(wrapped.settings().items()):
         pe.common[key] = _fmt(value)
     pe.progressPropertyNames = ["best cost REAL", "checks INTEGER", "time REAL"]
