@@ -16,10 +16,20 @@ from typing import Any
 import numpy as np
 
 from .benchmark.document import Report
-from .benchmark.results import load_runs, planner_order
+from .benchmark.results import (
+    at_effort,
+    default_effort,
+    has_effort_progress,
+    load_progress,
+    load_runs,
+    planner_order,
+)
 from .benchmark.tables import (
+    ENDINGS_HEADER,
+    ENDINGS_NOTE,
     SUMMARY_HEADER,
     comparison_table,
+    endings_rows,
     fmt_number,
     methods_paragraph,
     summary_rows,
@@ -56,6 +66,26 @@ def _g(x: Any, digits: int = 3) -> str:
     if isinstance(x, int | float):
         return fmt_number(float(x), digits)
     return str(x)
+
+
+def _equal_effort_table(doc, db: Path, runs, planners: list[str]) -> None:
+    """For a time-limited sweep, the summary again at equal effort (collision checks)."""
+    if "budget_checks" in runs and runs["budget_checks"].notna().any():
+        return  # the sweep's own tables are already at (at most) equal effort
+    progress = load_progress(db)
+    if not has_effort_progress(progress):
+        return
+    effort = default_effort(runs)
+    if effort is None:
+        return
+    doc.h(f"At equal effort: every run after {effort} collision checks", 3)
+    doc.p(
+        "The table above compares runs at their time limit, where a C++ planner makes many "
+        "more checks than a Python one. Here each run stands as it was after "
+        f"{effort} checks (the smallest median effort of the planners that ran to their "
+        "time limit): solved by then, and its best length by then."
+    )
+    doc.table(SUMMARY_HEADER, summary_rows(at_effort(runs, progress, effort), planners))
 
 
 def _report_links(md: Path) -> str:
@@ -273,17 +303,25 @@ def _illustrations(doc, folder: Path) -> None:
         meta = _load(png.with_suffix(".json")) or {}
         name = str(meta.get("planner", png.stem))
         what = "paths (raw and greedy-shortened)" if "+greedy" in name else "path"
-        nodes = meta.get("plot_tree_nodes") or []
-        trees = (
-            f"its {len(nodes)} search tree{'s' if len(nodes) > 1 else ''} "
-            f"({' and '.join(str(n) for n in nodes)} nodes) and its {what}"
-            if nodes
-            else f"its {what} (the planner exposes no tree data)"
-        )
+        nodes = meta.get("plot_tree_nodes")
+        if nodes is None:  # written before the figure recorded its trees
+            trees = f"its search trees and its {what}"
+        elif nodes:
+            trees = (
+                f"its {len(nodes)} search tree{'s' if len(nodes) > 1 else ''} "
+                f"({' and '.join(str(n) for n in nodes)} nodes) and its {what}"
+            )
+        else:
+            trees = f"its {what} (the planner exposes no tree data)"
+        stopped = {
+            "budget": "the check budget",
+            "time": "the time limit",
+            "first_solution": "its first solution",
+        }.get(meta.get("stopped_by"), meta.get("stopped_by", "?"))
         first = meta.get("first_solution_time_s")
         timing = (
             f"first solution at {_g(first)} s, final path at {_g(meta.get('planning_time_s'))} s "
-            f"(stopped by {meta.get('stopped_by', '?')})"
+            f"(stopped by {stopped})"
             if meta.get("solved")
             else "no exact solution"
         )
@@ -392,12 +430,16 @@ def write_index(out: str | Path) -> Path:
             f"database `{db.relative_to(out)}` (opens in Planner Arena)."
         )
         doc.table(SUMMARY_HEADER, summary_rows(r, planners))
+        doc.p(ENDINGS_NOTE)
+        doc.table(ENDINGS_HEADER, endings_rows(r, planners))
+        _equal_effort_table(doc, db, r, planners)
         slug = "".join(ch if ch.isalnum() else "_" for ch in experiment)
         for name, caption in (
             ("success", "Success rate with Wilson 95 % intervals"),
             ("time", "Time to first solution (failed runs censored at the limit)"),
             ("length", "Final path length"),
             ("cost", "Median best cost over time (95 % band) and fraction solved"),
+            ("cost_effort", "Median best cost against collision checks (95 % band)"),
             ("effort", "Hardware-independent effort per run"),
             ("sampling", "Samples, tree nodes and path points (paper Fig. 9)"),
         ):
