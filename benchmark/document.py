@@ -78,7 +78,9 @@ class Report:
                 out.append(f"*{caption}*\n")
         return "\n".join(out)
 
-    def html(self) -> str:
+    def html(self, *, embed: bool = True, base: Path | None = None) -> str:
+        """The document as HTML: images inline (``embed``, one self-contained file) or as
+        links relative to ``base`` (the folder the HTML is written into)."""
         body = [f"<h1>{html.escape(self.title)}</h1>"]
         for kind, val in self.blocks:
             if kind == "h":
@@ -102,10 +104,14 @@ class Report:
                 )
             elif kind == "img":
                 path, caption = val
-                data = base64.b64encode(Path(path).read_bytes()).decode("ascii")
+                if embed:
+                    data = base64.b64encode(Path(path).read_bytes()).decode("ascii")
+                    src = f"data:image/png;base64,{data}"
+                else:
+                    src = html.escape(Path(os.path.relpath(path, base or ".")).as_posix())
                 body.append(
                     f'<figure><img alt="{html.escape(caption)}" '
-                    f'src="data:image/png;base64,{data}"><figcaption>'
+                    f'src="{src}"><figcaption>'
                     f"{html.escape(caption)}</figcaption></figure>"
                 )
         style = (

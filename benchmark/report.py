@@ -58,6 +58,7 @@ def write_report(
     failures: list[tuple[str, str, str]] | None = None,
     title: str = "uavbench benchmark report",
     effort: int | str | None = None,
+    embed_images: bool = True,
 ) -> Path:
     """Write ``report.md``, ``report.html`` and PNG figures into ``out_dir``.
 
@@ -68,6 +69,9 @@ def write_report(
         solution). An int N, or ``"auto"`` (:func:`.results.default_effort`): the tables
         compare every run as it stood after N collision checks (equal effort). The
         methods paragraph says which one was used; the figures show both axes.
+    embed_images : bool
+        True: ``report.html`` carries its figures inline (one self-contained file);
+        False: it links the PNGs beside it.
     """
     import matplotlib
 
@@ -213,5 +217,5 @@ def write_report(
             compact_png(val[0])
     md = out / "report.md"
     md.write_text(rep.markdown(out))
-    (out / "report.html").write_text(rep.html())
+    (out / "report.html").write_text(rep.html(embed=embed_images, base=out))
     return md

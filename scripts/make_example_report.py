@@ -1,6 +1,7 @@
 """Regenerate the committed example report: ``uavbench run`` (quick preset) into
 ``reports/example``, then drop what is large and reproducible (per-step CSVs, shard
-logs), so the folder stays small. Usage: ``python scripts/make_example_report.py``.
+logs) and write its HTML pages with linked instead of inline figures, so the folder
+stays small. Usage: ``python scripts/make_example_report.py``.
 """
 
 from __future__ import annotations
@@ -23,6 +24,14 @@ def main() -> int:
         for p in OUT.glob(pattern):
             p.unlink()
     shutil.rmtree(OUT / "bench" / "logs" / "shards", ignore_errors=True)
+    from uavbench.benchmark.report import write_report
+    from uavbench.index import write_index
+
+    bench = OUT / "bench"
+    write_report(
+        bench / "benchmark.db", bench / "report", config=bench / "config.json", embed_images=False
+    )
+    write_index(OUT, embed_images=False)
     total = sum(p.stat().st_size for p in OUT.rglob("*") if p.is_file())
     print(f"example report: {OUT} ({total / 1e6:.1f} MB)")
     return code

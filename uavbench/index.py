@@ -389,8 +389,12 @@ def _extra_section(doc, out: Path, name: str, info: dict) -> list[Ratio]:
     return ratios
 
 
-def write_index(out: str | Path) -> Path:
-    """Compose the index from the files of a ``uavbench run`` output folder."""
+def write_index(out: str | Path, *, embed_images: bool = True) -> Path:
+    """Compose the index from the files of a ``uavbench run`` output folder.
+
+    ``embed_images``: ``index.html`` carries every figure inline (one file to send), or
+    links the PNGs in the folder (small; the folder moves as a whole).
+    """
     out = Path(out).resolve()
     compared: list[Ratio] = []
     status = _load(out / "pipeline.json") or {}
@@ -571,5 +575,5 @@ def write_index(out: str | Path) -> Path:
 
     md = out / "index.md"
     md.write_text(doc.markdown(out))
-    (out / "index.html").write_text(doc.html())
+    (out / "index.html").write_text(doc.html(embed=embed_images, base=out))
     return md
