@@ -15,6 +15,9 @@ from .dynamics import (
     quadrotor_dynamics,
     rotation_matrix,
     rotational_kinetic_energy,
+    scalar_inertia_coriolis,
+    scalar_params,
+    scalar_rhs,
 )
 from .params import PAPER_QUADROTOR, QuadrotorParams
 from .prescribed import PrescribedTimeController, PrescribedTimeGains
@@ -48,5 +51,8 @@ __all__ = [
     "quadrotor_dynamics",
     "rotation_matrix",
     "rotational_kinetic_energy",
+    "scalar_inertia_coriolis",
+    "scalar_params",
+    "scalar_rhs",
     "simulate",
 ]

@@ -31,9 +31,11 @@ i.e. C = ½ (J̇ + M - Mᵀ) with column j of M equal to (∂J/∂Θ_j) Θ̇. Th
 J̇ - 2C skew-symmetric, so with τ = 0 the energy T is conserved exactly (tested). J does not
 depend on ψ, so only ∂J/∂φ and ∂J/∂θ appear.
 
-``_rhs`` is the scalar core used by the simulator (plain floats: a 12-state step costs a few
-microseconds in CPython, against tens with small numpy arrays); the numpy functions below are
-the readable, testable public face of the same model.
+The scalar core (:func:`scalar_params`, :func:`scalar_inertia_coriolis`, :func:`scalar_rhs`)
+is what the simulator integrates and the prescribed-time controller feeds forward: plain
+floats, because a 12-state step then costs a few microseconds in CPython against tens with
+small numpy arrays. The numpy functions are the readable, testable face of the same model, and
+the tests check the two against each other.
 """
 
 from __future__ import annotations
@@ -53,6 +55,9 @@ __all__ = [
     "quadrotor_dynamics",
     "rotation_matrix",
     "rotational_kinetic_energy",
+    "scalar_inertia_coriolis",
+    "scalar_params",
+    "scalar_rhs",
     "thrust_direction",
 ]
 
@@ -178,16 +183,26 @@ def quadrotor_dynamics(
         us += [0.0] * 6
     elif len(us) != 10:
         raise ValueError(f"u must have 4 or 10 entries, got {len(us)}")
-    return np.array(_rhs(xs, us, _pack(params)))
+    return np.array(scalar_rhs(xs, us, scalar_params(params)))
 
 
-def _pack(params: QuadrotorParams) -> tuple[float, float, float, float, float]:
-    """(m, g, I11, I22, I33) as plain floats for :func:`_rhs`."""
+def scalar_params(params: QuadrotorParams) -> tuple[float, float, float, float, float]:
+    """The model constants as plain floats, in the order :func:`scalar_rhs` takes them.
+
+    Parameters
+    ----------
+    params : QuadrotorParams
+
+    Returns
+    -------
+    tuple of 5 float
+        (m kg, g m/s², I11, I22, I33 kg·m²).
+    """
     i1, i2, i3 = params.inertia_kgm2
     return (params.mass_kg, params.gravity_mps2, i1, i2, i3)
 
 
-def _inertia_coriolis(
+def scalar_inertia_coriolis(
     sf: float,
     cf: float,
     st: float,
@@ -199,9 +214,23 @@ def _inertia_coriolis(
     i2: float,
     i3: float,
 ) -> tuple[float, float, float, float, float, float, float]:
-    """Scalar J(Θ) entries (J13, J22, J23, J33; J11 = I11, J12 = 0) and the vector C(Θ, Θ̇)Θ̇.
+    """J(Θ) and the vector C(Θ, Θ̇) Θ̇ from plain floats (see :func:`inertia_matrix`).
 
-    Takes sin/cos of φ and θ (the caller has them already).
+    Parameters
+    ----------
+    sf, cf, st, ct : float
+        sin φ, cos φ, sin θ, cos θ (the callers have them already).
+    dphi, dtheta, dpsi : float
+        Euler-angle rates Θ̇, rad/s.
+    i1, i2, i3 : float
+        Principal moments, kg·m².
+
+    Returns
+    -------
+    j13, j22, j23, j33 : float
+        The entries of J(Θ) other than J11 = I11 and J12 = 0, kg·m².
+    c0, c1, c2 : float
+        C(Θ, Θ̇) Θ̇, N·m (kg·m²/s²).
     """
     sf2, cf2, ct2 = sf * sf, cf * cf, ct * ct
     j13 = -i1 * st
@@ -230,8 +259,22 @@ def _inertia_coriolis(
     return j13, j22, j23, j33, c0, c1, c2
 
 
-def _rhs(x: list[float], u: list[float], p: tuple[float, ...]) -> list[float]:
-    """Scalar core of :func:`quadrotor_dynamics`: lists of floats in, list out."""
+def scalar_rhs(x: list[float], u: list[float], p: tuple[float, ...]) -> list[float]:
+    """ẋ of :func:`quadrotor_dynamics` on plain floats (the simulator's inner loop).
+
+    Parameters
+    ----------
+    x : list of 12 float
+        State (module docstring).
+    u : list of 10 float
+        [F N, τ (3) N·m, d_p (3) N, d_a (3) N·m]; no limits are applied.
+    p : tuple of 5 float
+        :func:`scalar_params` of the vehicle.
+
+    Returns
+    -------
+    list of 12 float
+    """
     m, g, i1, i2, i3 = p
     f = u[0]
     phi, theta, psi = x[6], x[7], x[8]
@@ -244,7 +287,7 @@ def _rhs(x: list[float], u: list[float], p: tuple[float, ...]) -> list[float]:
     ay = fm * (sp * st * cf - cp * sf) + u[5] / m
     az = fm * (ct * cf) - g + u[6] / m
 
-    j13, j22, j23, j33, c0, c1, c2 = _inertia_coriolis(
+    j13, j22, j23, j33, c0, c1, c2 = scalar_inertia_coriolis(
         sf, cf, st, ct, dphi, dtheta, dpsi, i1, i2, i3
     )
     r0 = u[1] + u[7] - c0

@@ -114,7 +114,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from .base import Command
-from .dynamics import _inertia_coriolis
+from .dynamics import scalar_inertia_coriolis
 from .flatness import desired_roll_pitch
 from .params import MIN_VERTICAL_ACCEL_MPS2, PAPER_QUADROTOR, QuadrotorParams
 from .timescale import PrescribedTimeScale, gain_schedule
@@ -285,7 +285,7 @@ class PrescribedTimeController:
         q0 = phi_dd2 + aa * ea0 + ba * (dphi - phi_dd1)
         q1 = theta_dd2 + aa * ea1 + ba * (dtheta - theta_dd1)
         q2 = r2[3] + aa * ea2 + ba * (dpsi - r1[3])
-        j13, j22, j23, j33, cq0, cq1, cq2 = _inertia_coriolis(
+        j13, j22, j23, j33, cq0, cq1, cq2 = scalar_inertia_coriolis(
             sf, cf, st, ct, dphi, dtheta, dpsi, i1, i2, i3
         )
         tau = (

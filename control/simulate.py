@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from .dynamics import _pack, _rhs
+from .dynamics import scalar_params, scalar_rhs
 from .flatness import desired_roll_pitch
 from .params import (
     DIVERGENCE_POSITION_ERROR_M,
@@ -323,7 +323,7 @@ def simulate(
     else:
         fext = [[d[0] * minv, d[1] * minv, d[2] * minv] for d in dist[::2]]
 
-    pk = _pack(params)
+    pk = scalar_params(params)
     fmin, fmax = params.min_thrust_n, params.max_thrust_n
     tmax = params.max_torque_nm
     fmin_tol = fmin - LIMIT_TOLERANCE * max(1.0, abs(fmin))
@@ -366,10 +366,10 @@ def simulate(
             ua = ctrl + dist[2 * k]
             ub = ctrl + dist[2 * k + 1]
             uc = ctrl + dist[2 * k + 2]
-        k1 = _rhs(x, ua, pk)
-        k2 = _rhs([a + hh * b for a, b in zip(x, k1, strict=True)], ub, pk)
-        k3 = _rhs([a + hh * b for a, b in zip(x, k2, strict=True)], ub, pk)
-        k4 = _rhs([a + h * b for a, b in zip(x, k3, strict=True)], uc, pk)
+        k1 = scalar_rhs(x, ua, pk)
+        k2 = scalar_rhs([a + hh * b for a, b in zip(x, k1, strict=True)], ub, pk)
+        k3 = scalar_rhs([a + hh * b for a, b in zip(x, k2, strict=True)], ub, pk)
+        k4 = scalar_rhs([a + h * b for a, b in zip(x, k3, strict=True)], uc, pk)
         x = [
             a + h6 * (b1 + 2.0 * (b2 + b3) + b4)
             for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4, strict=True)

@@ -15,6 +15,7 @@ from uavbench.control import (
     quadrotor_dynamics,
     rotation_matrix,
     rotational_kinetic_energy,
+    scalar_inertia_coriolis,
     simulate,
 )
 from uavbench.control.base import Command
@@ -86,6 +87,17 @@ def test_inertia_matrix_is_symmetric_positive_definite_away_from_gimbal_lock():
         # J = WᵀIW, so det J = I11 I22 I33 cos²θ
         assert np.linalg.det(j) == pytest.approx(np.prod(INERTIA) * np.cos(q[1]) ** 2, rel=1e-9)
     assert np.linalg.eigvalsh(inertia_matrix([0.3, np.pi / 2, 0.0], INERTIA)).min() < 1e-12
+
+
+def test_scalar_core_matches_the_matrix_functions():
+    # the simulator and the prescribed-time law use the scalar core; the tests above check
+    # the matrix functions, so the two must agree
+    for q, qd in _random_states(5):
+        sf, cf, st, ct = np.sin(q[0]), np.cos(q[0]), np.sin(q[1]), np.cos(q[1])
+        j13, j22, j23, j33, *cqd = scalar_inertia_coriolis(sf, cf, st, ct, *qd, *INERTIA)
+        j = inertia_matrix(q, INERTIA)
+        np.testing.assert_allclose([j[0, 2], j[1, 1], j[1, 2], j[2, 2]], [j13, j22, j23, j33])
+        np.testing.assert_allclose(cqd, coriolis_matrix(q, qd, INERTIA) @ qd, atol=1e-13)
 
 
 def test_rotation_matrix_is_a_rotation():
