@@ -18,7 +18,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import NamedTuple, Protocol
 
-__all__ = ["Command", "Controller"]
+__all__ = ["LIMIT_TILT", "LIMIT_VERTICAL_ACCEL", "Command", "Controller"]
+
+#: Names of the limits a controller applies itself (``Command.limit``).
+LIMIT_TILT = "tilt"
+LIMIT_VERTICAL_ACCEL = "vertical_accel"
 
 
 class Command(NamedTuple):
@@ -33,14 +37,21 @@ class Command(NamedTuple):
     attitude_d_rad : tuple of 3 float
         Desired attitude (φ_d, θ_d, ψ_d) the controller steered to, rad (logged).
     saturated : bool
-        True when the controller itself had to clamp an infeasible demand (a commanded
-        vertical acceleration below :data:`~uavbench.control.params.MIN_VERTICAL_ACCEL_MPS2`).
+        True when the controller itself had to clamp its demand.
+    limit : str
+        Which of the controller's own limits clamped it, when ``saturated``: ``"tilt"``
+        (the commanded tilt beyond ``params.max_tilt_rad``), ``"vertical_accel"`` (a
+        commanded vertical acceleration below
+        :data:`~uavbench.control.params.MIN_VERTICAL_ACCEL_MPS2`: the vehicle would have to
+        push downwards), or both joined by ``"+"``. Empty otherwise; a controller that sets
+        ``saturated`` without naming a limit is recorded under ``"controller"``.
     """
 
     thrust_n: float
     torque_nm: tuple[float, float, float]
     attitude_d_rad: tuple[float, float, float]
     saturated: bool = False
+    limit: str = ""
 
 
 class Controller(Protocol):

@@ -15,7 +15,8 @@ construction with the prescribed-time law (paper eqs. 19-20, so both steer to th
 The desired body rate Ω_d = W(Θ_d) Θ̇_d,ff is fed forward from the reference alone (Θ̇_d,ff
 from eqs. 19-20 differentiated with the reference's jerk, as in Mellinger & Kumar 2011); the
 motion of Θ_d caused by the feedback is not, and Ω̇_d is not fed forward either: what makes it
-a baseline.
+a baseline. A tilt limit (``params.max_tilt_rad``) scales the horizontal part of u_a into
+the tilt cone (:func:`~uavbench.control.flatness.limit_tilt`) before Θ_d is formed.
 
 Gains (ours; no source gives gains for this vehicle): position k_p = 2 s⁻², k_d = 2.5 s⁻¹
 (poles -1.25 ± 0.66i: the error decays like e^(-1.25 t), about 1 % of an initial offset left
@@ -28,13 +29,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 
-from .base import Command
-from .flatness import desired_roll_pitch
+from .base import LIMIT_TILT, LIMIT_VERTICAL_ACCEL, Command
+from .flatness import desired_roll_pitch, limit_tilt
 from .params import MIN_VERTICAL_ACCEL_MPS2, PAPER_QUADROTOR, QuadrotorParams
 
 __all__ = ["BaselineGains", "GeometricController"]
+
+_ZERO3 = (0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -87,6 +90,13 @@ class GeometricController:
     gains: BaselineGains = field(default_factory=BaselineGains)
     name: str = "baseline"
 
+    def describe(self) -> dict:
+        """What ``metrics.json`` records of this controller: its law and gains."""
+        return {
+            "law": "PD position loop and geometric SO(3) attitude loop (Lee et al. 2010)",
+            "gains": asdict(self.gains),
+        }
+
     def __call__(
         self, t: float, state: Sequence[float], reference: Sequence[Sequence[float]]
     ) -> Command:
@@ -98,9 +108,14 @@ class GeometricController:
         kp, kd = gn.kp_pos, gn.kd_pos
         ua = [r2[i] - kp * (x[i] - r0[i]) - kd * (x[3 + i] - r1[i]) for i in range(3)]
         ua[2] += g
-        saturated = ua[2] < MIN_VERTICAL_ACCEL_MPS2
-        if saturated:
+        limits = []
+        if ua[2] < MIN_VERTICAL_ACCEL_MPS2:
             ua[2] = MIN_VERTICAL_ACCEL_MPS2
+            limits.append(LIMIT_VERTICAL_ACCEL)
+        if math.isfinite(p.max_tilt_rad):
+            ua, _, _, tilted = limit_tilt(ua, _ZERO3, _ZERO3, p.max_tilt_rad)
+            if tilted:
+                limits.append(LIMIT_TILT)
         psi_d = r0[3]
         # Θ_d from eqs. (19-20); its rates from the reference's jerk only (feedforward)
         phi_d, theta_d, dphi_d, dtheta_d, _, _ = desired_roll_pitch(
@@ -159,4 +174,4 @@ class GeometricController:
             cf * mb[1] - sf * mb[2],
             -st * mb[0] + sf * ct * mb[1] + cf * ct * mb[2],
         )
-        return Command(thrust, tau, (phi_d, theta_d, psi_d), saturated)
+        return Command(thrust, tau, (phi_d, theta_d, psi_d), bool(limits), "+".join(limits))

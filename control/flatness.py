@@ -12,6 +12,11 @@ The attitude law needs Θ̇_d and Θ̈_d. They are computed analytically by the 
 (u_a, u̇_a, ü_a) and (ψ_d, ψ̇_d, ψ̈_d); the callers obtain u̇_a and ü_a analytically too (the
 prescribed-time controller differentiates its own position law along the measured state), so
 no finite differences or filters are involved.
+
+A tilt limit (:func:`limit_tilt`) acts on u_a before (19-20): the horizontal part is scaled
+into the cone ‖u_h‖ ≤ tan(θ_max) u_a3, keeping the vertical part (what autopilots do: the
+vehicle keeps its altitude and gives up horizontal acceleration), with the derivatives of
+the scaled vector, again in closed form.
 """
 
 from __future__ import annotations
@@ -19,7 +24,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-__all__ = ["desired_roll_pitch"]
+__all__ = ["desired_roll_pitch", "limit_tilt"]
 
 
 def desired_roll_pitch(
@@ -85,3 +90,52 @@ def desired_roll_pitch(
     thetad = num / den
     thetadd = (numd - thetad * dend) / den
     return phi, theta, phid, thetad, phidd, thetadd
+
+
+def limit_tilt(
+    ua: Sequence[float],
+    ua_dot: Sequence[float],
+    ua_ddot: Sequence[float],
+    max_tilt_rad: float,
+) -> tuple[list[float], list[float], list[float], bool]:
+    """Scale the horizontal part of u_a into the tilt cone, with exact derivatives.
+
+    The tilt of the thrust direction u_a/‖u_a‖ is atan(‖u_h‖ / u_a3), u_h = (u_a1, u_a2).
+    Where it exceeds ``max_tilt_rad``, u_h becomes s·u_h with s = tan(θ_max) u_a3 / ‖u_h‖
+    (u_a3 unchanged), and u̇_a, ü_a become the derivatives of that vector (the scaling is
+    differentiated as a function of time along u_a, u̇_a, ü_a).
+
+    Parameters
+    ----------
+    ua, ua_dot, ua_ddot : sequence of 3 float
+        Commanded acceleration (m/s²) and its first two derivatives (m/s³, m/s⁴); u_a3 > 0.
+    max_tilt_rad : float
+        Largest tilt, rad, in (0, π/2); ``inf`` means no limit.
+
+    Returns
+    -------
+    ua, ua_dot, ua_ddot : lists of 3 float
+        The limited vector and its derivatives (the inputs, copied, when within the cone).
+    limited : bool
+        True when the cone was applied.
+    """
+    u, ud, udd = list(ua), list(ua_dot), list(ua_ddot)
+    if not max_tilt_rad < math.pi / 2:
+        return u, ud, udd, False
+    c = math.tan(max_tilt_rad)
+    r = math.hypot(u[0], u[1])
+    if r <= c * u[2]:
+        return u, ud, udd, False
+    r1 = (u[0] * ud[0] + u[1] * ud[1]) / r
+    r2 = (ud[0] * ud[0] + ud[1] * ud[1] + u[0] * udd[0] + u[1] * udd[1] - r1 * r1) / r
+    # s = c u3 / r and its derivatives (quotient rule)
+    s0 = c * u[2] / r
+    s1 = (c * ud[2] - s0 * r1) / r
+    s2 = (c * udd[2] - 2.0 * s1 * r1 - s0 * r2) / r
+    for i in (0, 1):
+        u[i], ud[i], udd[i] = (
+            u[i] * s0,
+            ud[i] * s0 + u[i] * s1,
+            udd[i] * s0 + 2.0 * ud[i] * s1 + u[i] * s2,
+        )
+    return u, ud, udd, True

@@ -111,17 +111,26 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 
-from .base import Command
+from .base import LIMIT_TILT, LIMIT_VERTICAL_ACCEL, Command
 from .dynamics import scalar_inertia_coriolis
-from .flatness import desired_roll_pitch
+from .flatness import desired_roll_pitch, limit_tilt
 from .params import MIN_VERTICAL_ACCEL_MPS2, PAPER_QUADROTOR, QuadrotorParams
 from .timescale import PrescribedTimeScale, gain_schedule
 
-__all__ = ["PrescribedTimeController", "PrescribedTimeGains"]
+__all__ = ["FEEDFORWARD_LAWS", "PrescribedTimeController", "PrescribedTimeGains"]
+
+#: The feed-forward laws of the Θ̇_d, Θ̈_d chain (module docstring), as metrics.json names them.
+FEEDFORWARD_LAWS = {
+    "model": "the paper's: derivatives of the attitude reference along the undisturbed model "
+    "(default; it flies the pulse disturbance, see docs/control.md)",
+    "measured": "ours: the same with the measured non-thrust specific force (accelerometer) "
+    "added; kept for comparison and for persistent disturbances",
+}
 
 _TWO_PI = 2.0 * math.pi
+_ZERO3 = (0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -187,12 +196,14 @@ class PrescribedTimeController:
     params: QuadrotorParams = PAPER_QUADROTOR
     gains: PrescribedTimeGains = field(default_factory=PrescribedTimeGains)
     name: str = "prescribed"
-    feedforward: str = "measured"
+    feedforward: str = "model"
     _scale: PrescribedTimeScale = field(init=False, repr=False, compare=False)
     _gains_before: tuple = field(init=False, repr=False, compare=False)
     _gains_after: tuple = field(init=False, repr=False, compare=False)
+    _tilt_limited: bool = field(init=False, repr=False, compare=False)
+    _max_specific_thrust: float = field(init=False, repr=False, compare=False)
 
-    FEEDFORWARD = ("measured", "model")
+    FEEDFORWARD = ("model", "measured")
 
     def __post_init__(self) -> None:
         if self.feedforward not in self.FEEDFORWARD:
@@ -201,6 +212,10 @@ class PrescribedTimeController:
             )
         scale = self.gains.time_scale
         object.__setattr__(self, "_scale", scale)
+        object.__setattr__(self, "_tilt_limited", math.isfinite(self.params.max_tilt_rad))
+        object.__setattr__(
+            self, "_max_specific_thrust", self.params.max_thrust_n / self.params.mass_kg
+        )
         # outside [t0, t0 + T) κ is constant: its gains are computed once
         gn = self.gains
         for attr, kap in (
@@ -215,6 +230,15 @@ class PrescribedTimeController:
     def settle_window_s(self) -> tuple[float, float]:
         """(t0, t0 + T), s."""
         return self.gains.t0_s, self.gains.t0_s + self.gains.T_s
+
+    def describe(self) -> dict:
+        """What ``metrics.json`` records of this controller: its law, feed-forward, gains."""
+        return {
+            "law": "prescribed-time position and attitude laws (paper eqs. 25, 30)",
+            "feedforward": self.feedforward,
+            "feedforward_law": FEEDFORWARD_LAWS[self.feedforward],
+            "gains": asdict(self.gains),
+        }
 
     def __call__(
         self, t: float, state: Sequence[float], reference: Sequence[Sequence[float]]
@@ -243,10 +267,20 @@ class PrescribedTimeController:
         ed = (x[3] - r1[0], x[4] - r1[1], x[5] - r1[2])
         ua = [r2[0] + a * e[0] + b * ed[0], r2[1] + a * e[1] + b * ed[1], 0.0]
         ua[2] = r2[2] + a * e[2] + b * ed[2] + g
-        saturated = ua[2] < MIN_VERTICAL_ACCEL_MPS2
-        if saturated:
+        limits = []
+        if ua[2] < MIN_VERTICAL_ACCEL_MPS2:
             ua[2] = MIN_VERTICAL_ACCEL_MPS2
-        nrm = math.sqrt(ua[0] * ua[0] + ua[1] * ua[1] + ua[2] * ua[2])
+            limits.append(LIMIT_VERTICAL_ACCEL)
+        tilt_limited = self._tilt_limited and limit_tilt(ua, _ZERO3, _ZERO3, p.max_tilt_rad)[3]
+        if tilt_limited:
+            limits.append(LIMIT_TILT)
+            ua_cmd = limit_tilt(ua, _ZERO3, _ZERO3, p.max_tilt_rad)[0]
+        else:
+            ua_cmd = ua
+        nrm = math.sqrt(ua_cmd[0] * ua_cmd[0] + ua_cmd[1] * ua_cmd[1] + ua_cmd[2] * ua_cmd[2])
+        # the specific thrust the plant applies (it clips F at max_thrust_n)
+        thrust_capped = nrm > self._max_specific_thrust
+        nrm_applied = self._max_specific_thrust if thrust_capped else nrm
 
         # measured body z axis and its rate
         phi, theta, psi = x[6], x[7], x[8]
@@ -269,14 +303,25 @@ class PrescribedTimeController:
             fe = (x[12], x[13], x[14] - g)
         else:
             fe = (0.0, 0.0, -g)
-        edd = [nrm * b3[i] - r2[i] + fe[i] for i in range(3)]
+        edd = [nrm_applied * b3[i] - r2[i] + fe[i] for i in range(3)]
         ua_d = [r3[i] + ad * e[i] + (a + bd) * ed[i] + b * edd[i] for i in range(3)]
-        nrm_d = (ua[0] * ua_d[0] + ua[1] * ua_d[1] + ua[2] * ua_d[2]) / nrm
-        eddd = [nrm_d * b3[i] + nrm * b3d[i] - r3[i] for i in range(3)]
+        if tilt_limited:  # the applied vector's rate: first order of the cone map
+            ua_cmd_d = limit_tilt(ua, ua_d, _ZERO3, p.max_tilt_rad)[1]
+        else:
+            ua_cmd_d = ua_d
+        if thrust_capped:
+            nrm_d = 0.0
+        else:
+            nrm_d = (
+                ua_cmd[0] * ua_cmd_d[0] + ua_cmd[1] * ua_cmd_d[1] + ua_cmd[2] * ua_cmd_d[2]
+            ) / nrm
+        eddd = [nrm_d * b3[i] + nrm_applied * b3d[i] - r3[i] for i in range(3)]
         c1, c2 = 2.0 * ad + bdd, a + 2.0 * bd
         ua_dd = [r4[i] + add * e[i] + c1 * ed[i] + c2 * edd[i] + b * eddd[i] for i in range(3)]
+        if tilt_limited:
+            ua_cmd, ua_cmd_d, ua_dd, _ = limit_tilt(ua, ua_d, ua_dd, p.max_tilt_rad)
         phi_d, theta_d, phi_dd1, theta_dd1, phi_dd2, theta_dd2 = desired_roll_pitch(
-            ua, ua_d, ua_dd, r0[3], r1[3], r2[3]
+            ua_cmd, ua_cmd_d, ua_dd, r0[3], r1[3], r2[3]
         )
 
         # attitude law: Θ̈_cmd = Θ̈_d + a_a e_a + b_a ė_a, τ = J Θ̈_cmd + C Θ̇
@@ -293,4 +338,4 @@ class PrescribedTimeController:
             j22 * q1 + j23 * q2 + cq1,
             j13 * q0 + j23 * q1 + j33 * q2 + cq2,
         )
-        return Command(m * nrm, tau, (phi_d, theta_d, r0[3]), saturated)
+        return Command(m * nrm, tau, (phi_d, theta_d, r0[3]), bool(limits), "+".join(limits))

@@ -5,15 +5,32 @@ held constant over the step (zero-order hold); the plant is integrated with clas
 the same step, the disturbance evaluated at the RK4 stage times. Commands are clipped to the
 limits of :class:`~uavbench.control.params.QuadrotorParams` before they reach the plant.
 
-Exit status (:class:`TrackingStatus`):
+Exit status (:class:`TrackingStatus`), each with its reason (:attr:`TrackingResult.reason`):
 
 - ``completed``: ran to the end, no command clipped;
-- ``saturated``: ran to the end, but some command was clipped by a limit (or the controller
-  flagged an infeasible demand), so the controller's guarantees did not apply throughout;
-- ``diverged``: stopped early on a non-finite state, |roll| or |pitch| beyond
-  :data:`~uavbench.control.params.DIVERGENCE_TILT_RAD`, a position error beyond
-  :data:`~uavbench.control.params.DIVERGENCE_POSITION_ERROR_M`, or an exception in the
-  controller; the result holds the samples up to that point.
+- ``saturated``: ran to the end, but some command was clipped by a limit, so the controller's
+  guarantees did not apply throughout. :attr:`TrackingResult.saturation` says which limit,
+  on how many steps and when: ``thrust_max``, ``thrust_min``, ``torque`` (clipped here, by
+  the plant's actuators) or the limits the controller applies itself (``tilt``,
+  ``vertical_accel``, see :class:`~uavbench.control.base.Command`);
+- ``diverged``: stopped early; :attr:`TrackingResult.divergence` names the bound crossed and
+  when: ``tilt`` (|roll| or |pitch| beyond
+  :data:`~uavbench.control.params.DIVERGENCE_TILT_RAD`), ``position_error`` (beyond
+  :data:`~uavbench.control.params.DIVERGENCE_POSITION_ERROR_M`), ``non_finite`` (the state),
+  or ``controller_error`` (the controller raised). The result holds the samples up to that
+  point.
+
+Metric windows (:meth:`TrackingResult.metrics`), the same for every run so that rows of a
+table compare: with t0 + T the end of the controller's prescribed time and [d0, d1) the
+disturbance window (the configured one, also for a run flown without it):
+
+- ``after_T``: [t0 + T, end];
+- ``before_disturbance``: [t0 + T, d0);
+- ``during_disturbance``: [d0, d1);
+- ``recovery``: [d1, d1 + T);
+- ``after_recovery``: [d1 + T, end] (empty when the disturbance is persistent).
+
+A window the run did not reach (it diverged earlier, or the flight is shorter) gives None.
 
 The hot loop works on Python floats (see :mod:`.dynamics`): 60 s at 1 kHz takes a few seconds
 of CPU (measured in ``benchmarks/bench_control.py``).
@@ -41,11 +58,26 @@ from .params import (
 )
 from .reference import sample_reference
 
+#: Names of the limits the simulator clips (the actuators'), as in ``TrackingResult.saturation``.
+LIMIT_THRUST_MAX = "thrust_max"
+LIMIT_THRUST_MIN = "thrust_min"
+LIMIT_TORQUE = "torque"
+#: Recorded when a controller sets ``Command.saturated`` without naming its limit.
+LIMIT_UNNAMED = "controller"
+#: Names of the metric windows, in order (module docstring).
+WINDOWS = ("after_T", "before_disturbance", "during_disturbance", "recovery", "after_recovery")
+
 __all__ = [
     "DEFAULT_SETTLE_WINDOW_S",
+    "LIMIT_THRUST_MAX",
+    "LIMIT_THRUST_MIN",
+    "LIMIT_TORQUE",
+    "LIMIT_UNNAMED",
+    "WINDOWS",
     "TrackingResult",
     "TrackingStatus",
     "nominal_initial_state",
+    "saturation_text",
     "simulate",
 ]
 
@@ -112,15 +144,28 @@ class TrackingResult:
     command : ndarray (N, 4)
         Applied (clipped) thrust N and torque N·m.
     saturated : ndarray (N,) of bool
+        True where a command was clipped by any limit.
     status : TrackingStatus
     message : str
-        Why the run stopped early, if it did.
+        The reason for a status other than completed (same as :attr:`reason`).
     controller : str
     disturbance : dict or None
         The disturbance's parameters (``to_dict()``), None when off.
     settle_window_s : (float, float)
         (t0, t0 + T) for the "after T" metrics.
     rate_hz, duration_s, wall_time_s : float
+    params : QuadrotorParams
+        The plant, with the limits it applied.
+    saturation : dict
+        Per limit name that clipped at least one step: ``{"steps", "first_s", "last_s"}``.
+    divergence : dict or None
+        The bound crossed: ``{"bound", "t_s", ...}`` with the bound's value and the value
+        reached; None unless diverged.
+    disturbance_window_s : (float, float) or None
+        [d0, d1) the metric windows are cut at (d1 = inf when persistent); None: no
+        disturbance windows.
+    controller_info : dict
+        The controller's ``describe()``, when it has one (gains, feed-forward law).
     """
 
     t: np.ndarray
@@ -138,6 +183,38 @@ class TrackingResult:
     duration_s: float
     wall_time_s: float
     params: QuadrotorParams = field(default=PAPER_QUADROTOR)
+    saturation: dict[str, dict[str, Any]] = field(default_factory=dict)
+    divergence: dict[str, Any] | None = None
+    disturbance_window_s: tuple[float, float] | None = None
+    controller_info: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def reason(self) -> str:
+        """Why the status is not ``completed`` (empty when it is)."""
+        return self.message
+
+    @property
+    def tilt_rad(self) -> np.ndarray:
+        """Angle between the body z axis and the vertical, rad, shape (N,)."""
+        c = np.cos(self.state[:, 6]) * np.cos(self.state[:, 7])
+        return np.arccos(np.clip(c, -1.0, 1.0))
+
+    def windows_s(self) -> dict[str, tuple[float, float] | None]:
+        """The metric windows [start, end), s (module docstring); None where undefined."""
+        t0, t_end = self.settle_window_s
+        T = t_end - t0
+        end = self.duration_s
+        out: dict[str, tuple[float, float] | None] = {"after_T": (t_end, end)}
+        if self.disturbance_window_s is None:
+            out.update(dict.fromkeys(WINDOWS[1:]))
+            return out
+        d0, d1 = self.disturbance_window_s
+        out["before_disturbance"] = (t_end, d0)
+        out["during_disturbance"] = (d0, d1) if math.isfinite(d1) else (d0, end)
+        finite = math.isfinite(d1)
+        out["recovery"] = (d1, d1 + T) if finite else None
+        out["after_recovery"] = (d1 + T, end) if finite else None
+        return out
 
     @property
     def position_error(self) -> np.ndarray:
@@ -174,49 +251,79 @@ class TrackingResult:
         return df
 
     def metrics(self) -> dict[str, Any]:
-        """Summary numbers (the keys of ``metrics.json``); errors in m and rad."""
+        """Summary numbers (the keys of ``metrics.json``); errors in m and rad.
+
+        ``max_*_<window>`` is the largest error over that window (module docstring); the
+        windows themselves are recorded under ``windows_s``. None: the run has no sample in
+        the window.
+        """
         ep = np.linalg.norm(self.position_error, axis=1)
         ea = np.linalg.norm(self.attitude_error, axis=1)
         t0, t_end = self.settle_window_s
-        d_start = self.disturbance["start_s"] if self.disturbance else math.inf
-        d_end = (
-            self.disturbance["start_s"] + self.disturbance["duration_s"]
-            if self.disturbance
-            else math.inf
-        )
-        after = (self.t >= t_end) & (self.t < d_start)
-        during = (self.t >= d_start) & (self.t < d_end)
-        at_t = np.flatnonzero(self.t >= t_end - 0.5 / self.rate_hz)
+        windows = self.windows_s()
+        # the last sample sits at the end time itself: windows ending at the end include it
+        last = self.duration_s
 
-        def mx(v: np.ndarray, mask: np.ndarray | None = None) -> float | None:
-            v = v if mask is None else v[mask]
+        def mask(name: str) -> np.ndarray | None:
+            w = windows[name]
+            if w is None:
+                return None
+            lo, hi = w
+            if hi >= last:
+                return self.t >= lo
+            return (self.t >= lo) & (self.t < hi)
+
+        def mx(v: np.ndarray, name: str | None = None) -> float | None:
+            if name is not None:
+                m = mask(name)
+                if m is None:
+                    return None
+                v = v[m]
             return float(v.max()) if v.size else None
 
-        return {
+        at_t = np.flatnonzero(self.t >= t_end - 0.5 / self.rate_hz)
+        thrust = self.command[:, 0]
+        hover = self.params.hover_thrust_n
+        out = {
             "status": self.status.value,
+            "reason": self.reason,
             "message": self.message,
+            "saturation": self.saturation,
+            "divergence": self.divergence,
             "controller": self.controller,
+            "controller_params": self.controller_info,
             "disturbance": self.disturbance is not None,
             "disturbance_params": self.disturbance,
+            "limits": self.params.limits_dict(),
             "duration_s": self.duration_s,
             "simulated_s": float(self.t[-1]) if self.t.size else 0.0,
             "rate_hz": self.rate_hz,
             "steps": int(self.t.size - 1),
             "t0_s": t0,
             "prescribed_time_end_s": t_end,
+            "windows_s": {k: (list(v) if v is not None else None) for k, v in windows.items()},
             "rmse_position_m": float(np.sqrt(np.mean(ep**2))),
             "max_position_error_m": mx(ep),
             "position_error_at_T_m": float(ep[at_t[0]]) if at_t.size else None,
-            "max_position_error_after_T_m": mx(ep, after),
-            "max_position_error_during_disturbance_m": mx(ep, during),
-            "rmse_attitude_rad": float(np.sqrt(np.mean(ea**2))),
-            "max_attitude_error_rad": mx(ea),
-            "max_attitude_error_after_T_rad": mx(ea, after),
-            "max_thrust_n": mx(self.command[:, 0]),
-            "max_torque_nm": mx(np.abs(self.command[:, 1:4]).max(axis=1)),
-            "saturated_steps": int(self.saturated.sum()),
-            "wall_time_s": self.wall_time_s,
         }
+        for name in WINDOWS:
+            out[f"max_position_error_{name}_m"] = mx(ep, name)
+        out.update(
+            {
+                "rmse_attitude_rad": float(np.sqrt(np.mean(ea**2))),
+                "max_attitude_error_rad": mx(ea),
+                "max_attitude_error_after_T_rad": mx(ea, "after_T"),
+                "max_attitude_error_after_recovery_rad": mx(ea, "after_recovery"),
+                "max_tilt_deg": mx(np.degrees(self.tilt_rad)),
+                "max_thrust_n": mx(thrust),
+                "min_thrust_n": float(thrust.min()) if thrust.size else None,
+                "max_thrust_to_weight": mx(thrust / hover) if hover > 0 else None,
+                "max_torque_nm": mx(np.abs(self.command[:, 1:4]).max(axis=1)),
+                "saturated_steps": int(self.saturated.sum()),
+                "wall_time_s": self.wall_time_s,
+            }
+        )
+        return out
 
 
 def nominal_initial_state(flat0: Any, gravity_mps2: float = 9.81) -> list[float]:
@@ -258,6 +365,7 @@ def simulate(
     disturbance: Any = None,
     initial_offset: Sequence[float] | None = None,
     initial_state: Sequence[float] | None = None,
+    disturbance_window_s: tuple[float, float] | None = None,
 ) -> TrackingResult:
     """Track ``reference`` with ``controller`` on the paper's quadrotor.
 
@@ -280,6 +388,10 @@ def simulate(
         Added to the initial state (position m, velocity m/s, angles rad, rates rad/s).
     initial_state : sequence of 12 float, optional
         Initial state; default: the reference's nominal state at t = 0 (flatness).
+    disturbance_window_s : (float, float), optional
+        [d0, d1) s at which the metric windows are cut (module docstring). Default: the
+        disturbance's own (``start_s``, ``start_s + duration_s``). Give it for a run
+        without disturbance to measure it over the same windows as a disturbed one.
 
     Returns
     -------
@@ -311,11 +423,20 @@ def simulate(
         half = np.arange(2 * n + 1) * (0.5 * h)
         dist = np.asarray(disturbance(half), dtype=float).reshape(2 * n + 1, 6).tolist()
         dist_info = disturbance.to_dict() if hasattr(disturbance, "to_dict") else {}
-        dist_info.setdefault("start_s", float(getattr(disturbance, "start_s", 0.0)))
-        dist_info.setdefault("duration_s", float(getattr(disturbance, "duration_s", math.inf)))
+        d_start = float(getattr(disturbance, "start_s", 0.0))
+        d_len = float(getattr(disturbance, "duration_s", math.inf))
+        dist_info.setdefault("start_s", d_start)
+        dist_info.setdefault("duration_s", d_len if math.isfinite(d_len) else None)
+        if disturbance_window_s is None:
+            disturbance_window_s = (d_start, d_start + d_len)
     else:
         dist = None
         dist_info = None
+    if disturbance_window_s is not None:
+        d0, d1 = (float(v) for v in disturbance_window_s)
+        if not (math.isfinite(d0) and d1 > d0):
+            raise ValueError(f"disturbance_window_s must be (d0, d1) with d1 > d0, got {d0}, {d1}")
+        disturbance_window_s = (d0, d1)
     zero6 = [0.0] * 6
     minv = 1.0 / params.mass_kg
     if dist is None:
@@ -334,7 +455,9 @@ def simulate(
     hh, h6 = 0.5 * h, h / 6.0
 
     states, cmds, atts, sats = [], [], [], []
+    clipped: dict[str, list] = {}  # limit -> [steps, first t, last t]
     status, message = TrackingStatus.COMPLETED, ""
+    divergence = None
     x = x0
     wall0 = time.perf_counter()
     for k in range(n + 1):
@@ -342,13 +465,32 @@ def simulate(
         try:
             cmd = controller(t, x + fext[k], flat[k])  # measurement: state + f_ext
         except (ArithmeticError, ValueError) as exc:
-            status, message = TrackingStatus.DIVERGED, f"controller failed at t={t:.4f} s: {exc}"
+            status = TrackingStatus.DIVERGED
+            message = f"controller failed at t={t:.4f} s: {exc}"
+            divergence = {"bound": "controller_error", "t_s": round(t, 9), "error": str(exc)}
             break
         f = cmd.thrust_n
         t0_, t1_, t2_ = cmd.torque_nm
         sat = cmd.saturated or f < fmin_tol or f > fmax_tol
         sat = sat or abs(t0_) > tmax_tol or abs(t1_) > tmax_tol or abs(t2_) > tmax_tol
         if sat:
+            names = []
+            if cmd.saturated:
+                limit = getattr(cmd, "limit", "")
+                names += limit.split("+") if limit else [LIMIT_UNNAMED]
+            if f > fmax_tol:
+                names.append(LIMIT_THRUST_MAX)
+            elif f < fmin_tol:
+                names.append(LIMIT_THRUST_MIN)
+            if abs(t0_) > tmax_tol or abs(t1_) > tmax_tol or abs(t2_) > tmax_tol:
+                names.append(LIMIT_TORQUE)
+            for name in names:
+                rec = clipped.get(name)
+                if rec is None:
+                    clipped[name] = [1, t, t]
+                else:
+                    rec[0] += 1
+                    rec[2] = t
             f = min(max(f, fmin), fmax)
             t0_ = min(max(t0_, -tmax), tmax)
             t1_ = min(max(t1_, -tmax), tmax)
@@ -379,23 +521,50 @@ def simulate(
         err2 = dx * dx + dy * dy + dz * dz
         if not math.isfinite(err2 + x[6] + x[7] + x[8] + x[9] + x[10] + x[11]):
             status, message = TrackingStatus.DIVERGED, f"non-finite state at t={t + h:.4f} s"
+            divergence = {"bound": "non_finite", "t_s": round(t + h, 9)}
             break
         if abs(x[6]) > tilt or abs(x[7]) > tilt:
             status = TrackingStatus.DIVERGED
-            message = f"tilt beyond {math.degrees(tilt):.0f} deg at t={t + h:.4f} s"
+            axis, angle = ("roll", x[6]) if abs(x[6]) > tilt else ("pitch", x[7])
+            message = (
+                f"{axis} {math.degrees(angle):.1f} deg crossed the "
+                f"{math.degrees(tilt):.0f} deg bound at t={t + h:.4f} s"
+            )
+            divergence = {
+                "bound": "tilt",
+                "t_s": round(t + h, 9),
+                "angle": axis,
+                "value_deg": math.degrees(angle),
+                "limit_deg": math.degrees(tilt),
+            }
             break
         if err2 > emax2:
             status = TrackingStatus.DIVERGED
-            message = f"position error beyond {DIVERGENCE_POSITION_ERROR_M} m at t={t + h:.4f} s"
+            message = (
+                f"position error {math.sqrt(err2):.1f} m crossed the "
+                f"{DIVERGENCE_POSITION_ERROR_M:g} m bound at t={t + h:.4f} s"
+            )
+            divergence = {
+                "bound": "position_error",
+                "t_s": round(t + h, 9),
+                "value_m": math.sqrt(err2),
+                "limit_m": DIVERGENCE_POSITION_ERROR_M,
+            }
             break
     wall = time.perf_counter() - wall0
 
     m = len(states)
     sat_arr = np.array(sats, dtype=bool)
-    if status is TrackingStatus.COMPLETED and sat_arr.any():
-        status = TrackingStatus.SATURATED
-        first = float(ts[int(np.argmax(sat_arr))])
-        message = f"{int(sat_arr.sum())} steps clipped by limits (first at t={first:.4f} s)"
+    saturation = {
+        name: {"steps": c, "first_s": round(first, 9), "last_s": round(last, 9)}
+        for name, (c, first, last) in clipped.items()
+    }
+    if saturation:
+        text = saturation_text(saturation, params)
+        if status is TrackingStatus.COMPLETED:
+            status, message = TrackingStatus.SATURATED, text
+        else:
+            message += f"; before that, {text}"
     window = getattr(controller, "settle_window_s", DEFAULT_SETTLE_WINDOW_S)
     return TrackingResult(
         t=ts[:m].copy(),
@@ -413,4 +582,41 @@ def simulate(
         duration_s=float(duration_s),
         wall_time_s=wall,
         params=params,
+        saturation=saturation,
+        divergence=divergence,
+        disturbance_window_s=disturbance_window_s,
+        controller_info=dict(controller.describe()) if hasattr(controller, "describe") else {},
     )
+
+
+def saturation_text(saturation: dict[str, dict[str, Any]], params: QuadrotorParams) -> str:
+    """One sentence naming each limit that clipped, on how many steps and when.
+
+    Parameters
+    ----------
+    saturation : dict
+        :attr:`TrackingResult.saturation`.
+    params : QuadrotorParams
+        The limits' values.
+
+    Returns
+    -------
+    str
+    """
+    what = {
+        LIMIT_THRUST_MAX: f"thrust clipped at {params.max_thrust_n:.4g} N "
+        f"(thrust-to-weight {params.max_thrust_n / params.hover_thrust_n:.3g})"
+        if params.hover_thrust_n > 0
+        else f"thrust clipped at {params.max_thrust_n:.4g} N",
+        LIMIT_THRUST_MIN: f"thrust clipped at its minimum {params.min_thrust_n:.4g} N",
+        LIMIT_TORQUE: f"torque clipped at {params.max_torque_nm:.4g} N·m",
+        "tilt": f"commanded tilt limited to {math.degrees(params.max_tilt_rad):.3g} deg",
+        "vertical_accel": "commanded vertical acceleration raised to its floor (the law asked "
+        "the rotors to push downwards)",
+        LIMIT_UNNAMED: "command clamped by the controller",
+    }
+    parts = []
+    for name, rec in saturation.items():
+        span = f"t={rec['first_s']:.3f}-{rec['last_s']:.3f} s"
+        parts.append(f"{what.get(name, name)} on {rec['steps']} steps ({span})")
+    return "; ".join(parts)

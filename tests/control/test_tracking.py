@@ -16,6 +16,7 @@ from uavbench.control import (
     PrescribedTimeGains,
     simulate,
 )
+from uavbench.control.params import with_limits
 
 REF = LissajousReference(duration=30.0)
 T_S = 5.0
@@ -82,29 +83,89 @@ def test_paper_gains_cannot_fly_a_large_upward_offset():
     )
     assert res.status.value in ("saturated", "diverged")
     assert res.saturated[0]
+    assert res.saturation["vertical_accel"]["first_s"] == 0.0
 
 
-def test_paper_disturbance_keeps_the_error_bounded_and_reports_the_bound():
-    # the paper's disturbance from t = 10 s; the run stops at 15 s, before its vertical force
-    # (10 sin 0.5t N against an 11 N weight) peaks near t = 15.7 s and asks for an 80° tilt
-    res = simulate(PrescribedTimeController(), REF, duration_s=15.0, disturbance=PaperDisturbance())
+def test_pulse_disturbance_is_rejected_and_the_windows_mean_what_they_say():
+    # the paper's disturbance as the default 1 s pulse from t = 10 s, the paper's law
+    res = simulate(PrescribedTimeController(), REF, duration_s=17.0, disturbance=PaperDisturbance())
     m = res.metrics()
-    assert m["status"] == "completed", res.message
-    bound = m["max_position_error_during_disturbance_m"]
-    assert bound is not None and 1e-3 < bound < 0.1
-    assert m["max_position_error_after_T_m"] < 1e-6  # window [T, disturbance start)
-    during = res.t >= 10.0
-    assert np.linalg.norm(res.position_error[during], axis=1).max() == pytest.approx(bound)
-    assert np.linalg.norm(res.position_error[res.t < 10.0][-1]) < 1e-6
+    assert m["status"] == "completed" and m["reason"] == "", m["reason"]
+    assert m["controller_params"]["feedforward"] == "model"
+    w = m["windows_s"]
+    assert w["after_T"] == [5.0, 17.0] and w["before_disturbance"] == [5.0, 10.0]
+    assert w["during_disturbance"] == [10.0, 11.0] and w["recovery"] == [11.0, 16.0]
+    assert w["after_recovery"] == [16.0, 17.0]
+    ep = np.linalg.norm(res.position_error, axis=1)
+
+    def window_max(lo, hi):
+        return ep[(res.t >= lo) & (res.t < hi)].max()
+
+    assert m["max_position_error_before_disturbance_m"] == pytest.approx(window_max(5, 10))
+    assert m["max_position_error_during_disturbance_m"] == pytest.approx(window_max(10, 11))
+    assert m["max_position_error_after_recovery_m"] == pytest.approx(ep[res.t >= 16].max())
+    # after T means to the end, so it covers the disturbance's effect too
+    assert m["max_position_error_after_T_m"] == pytest.approx(ep[res.t >= 5].max())
+    assert m["max_position_error_before_disturbance_m"] < 1e-6
+    assert 1e-3 < m["max_position_error_during_disturbance_m"] < 0.1
+    # converged within T of the pulse's end, back to the undisturbed level
+    assert m["max_position_error_after_recovery_m"] < 1e-6
 
 
-def test_model_feedforward_is_destabilised_by_the_paper_disturbance():
-    # documented in prescribed.py: without the measured specific force Θ̇_d is biased by b·d/m
-    dist = PaperDisturbance(start_s=10.0, duration_s=5.0)
+def test_undisturbed_run_is_measured_over_the_same_windows():
     res = simulate(
-        PrescribedTimeController(feedforward="model"), REF, duration_s=12.5, disturbance=dist
+        PrescribedTimeController(), REF, duration_s=17.0, disturbance_window_s=(10.0, 11.0)
     )
-    assert res.status.value == "diverged"
+    m = res.metrics()
+    assert m["disturbance"] is False and m["windows_s"]["after_recovery"] == [16.0, 17.0]
+    assert m["max_position_error_during_disturbance_m"] < 1e-6
+
+
+def test_persistent_disturbance_status_reasons():
+    # the stress test: the paper's law diverges, and says which bound it crossed and when
+    dist = PaperDisturbance.persistent()
+    res = simulate(PrescribedTimeController(), REF, duration_s=17.0, disturbance=dist)
+    m = res.metrics()
+    assert m["status"] == "diverged"
+    div = m["divergence"]
+    assert div["bound"] == "tilt" and div["limit_deg"] == pytest.approx(85.0)
+    assert abs(div["value_deg"]) > 85.0 and 10.0 < div["t_s"] < 17.0
+    assert res.t[-1] == pytest.approx(div["t_s"] - 1e-3)  # stopped there
+    assert f"t={div['t_s']:.4f} s" in m["reason"] and "85 deg bound" in m["reason"]
+    assert m["max_position_error_after_recovery_m"] is None  # persistent: no such window
+    # with the measured specific force it flies on, clamped where the vertical
+    # disturbance nearly cancels the weight (t near 15.7 s)
+    res = simulate(
+        PrescribedTimeController(feedforward="measured"), REF, duration_s=17.0, disturbance=dist
+    )
+    m = res.metrics()
+    assert m["status"] == "saturated" and m["divergence"] is None
+    sat = m["saturation"]["vertical_accel"]
+    assert sat["steps"] == int(res.saturated.sum()) > 0
+    assert 15.0 < sat["first_s"] <= sat["last_s"] < 16.5
+    assert f"on {sat['steps']} steps" in m["reason"] and "downwards" in m["reason"]
+
+
+def test_realistic_limits_saturate_under_the_pulse_and_say_which():
+    limits = with_limits("realistic")
+    res = simulate(
+        PrescribedTimeController(params=limits),
+        REF,
+        limits,
+        duration_s=17.0,
+        disturbance=PaperDisturbance(),
+    )
+    m = res.metrics()
+    assert m["status"] == "saturated"
+    assert m["limits"]["thrust_to_weight"] == pytest.approx(2.0)
+    assert m["limits"]["max_tilt_deg"] == pytest.approx(45.0)
+    thrust = m["saturation"]["thrust_max"]
+    assert thrust["steps"] > 0 and 10.0 <= thrust["first_s"] < 11.0
+    assert res.command[:, 0].max() <= limits.max_thrust_n * (1 + 1e-12)
+    assert m["saturation"]["tilt"]["steps"] > 0
+    assert "thrust clipped at 21.97 N" in m["reason"] and "tilt limited to 45 deg" in m["reason"]
+    # clipped during the pulse only, and it still recovers
+    assert m["max_position_error_after_recovery_m"] < 1e-6
 
 
 def test_rk4_step_is_converged_at_the_default_rate():
