@@ -1,6 +1,7 @@
 """Control room: quadrotor dynamics, prescribed-time and baseline controllers, tracking.
 
-Paper §2, §3.3, §4 (Zhu et al., Actuators 2025) and SPEC.md §6. See README.md in this folder.
+Paper §2, §3.3, §4 (Zhu et al., Actuators 2025); the decisions and their measurements are in
+``docs/control.md``. See README.md in this folder.
 Tracks any reference with ``duration`` and ``evaluate(t, order)``; never imports the
 trajectory room (``traj.json`` is read by :func:`load_reference`).
 """

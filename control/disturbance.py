@@ -8,7 +8,8 @@ Why 1 s (measured in ``docs/control.md``): a disturbance that stops is what "aft
 disturbance" needs; 1 s is a fifth of the prescribed time T = 5 s and a sixth of the fastest
 component's period (2π s), so it is short at the scale of the flight and of the law, yet
 nine time constants of the law's slowest pole after T (9.28 s⁻¹), so the law's peak error is
-fully developed: longer pulses raise the prescribed law's peak error by under 1 %.
+fully developed: 1.5 and 2 s pulses raise the prescribed law's peak error by 0.4 %, while a
+0.75 s pulse stays 3.7 % below it.
 The persistent reading (``duration_s = inf``, :meth:`PaperDisturbance.persistent`) stays
 available as a stress test: 10 N on 1.12 kg needs tilts up to 80° and, near t = 15.7 s,
 a vertical thrust near zero, which no limits admit.

@@ -81,11 +81,17 @@ disturbance these are the exact derivatives of Θ_d(t) along the closed loop, wh
 makes the attitude error obey its designed dynamics; with one they miss only ḋ_p/m in e_p⁽³⁾.
 Strategies (``feedforward``):
 
-- ``"measured"`` (default): as above.
-- ``"model"``: f_ext = 0 (the undisturbed model). Exact without disturbance, but under the
-  paper's d_p the derivative picks up a bias b·d_p/m (|b| ≈ 49 s⁻¹ after T, d_p/m ≈ 9 m/s²),
-  tens of rad/s in Θ̇_d, and the cascade diverges (measured: tilt beyond the bound 1.7 s after
-  the disturbance starts). Kept for the comparison.
+- ``"model"`` (default): f_ext = 0, the undisturbed model: the paper's law, which states no
+  other. Exact without disturbance. Under a disturbance Θ̇_d picks up a bias b·d_p/m
+  (|b| ≈ 49 s⁻¹ after T, |d_p|/m up to 12.6 m/s²), so the attitude lags its reference while
+  the disturbance acts; the position error stays bounded and both recover when it ends.
+  Measured on the default world's trajectory under the default 1 s pulse: completed, peak
+  position error 0.054 m, back to the undisturbed 2e-7 m by pulse end + T. It stops coping
+  when the disturbance lasts: a 2.5 s pulse saturates, 3 s and the persistent case diverge.
+- ``"measured"`` (ours): f_ext as above, an accelerometer's reading. Peak error 0.040 m under
+  the same pulse; it flies pulses up to 3 s and the persistent case (saturated only near
+  t = 15.7 s, where the vertical disturbance nearly cancels the weight). Kept for comparison
+  and for long disturbances. The measurements are in ``docs/control.md``.
 - Feeding forward only the reference's derivatives (X_d⁽³⁾, X_d⁽⁴⁾) diverges even without
   disturbance with the paper's gains: the position loop's fast pole (ρ1p = 40) is faster than
   the attitude loop's (ρ2a = 30), so the attitude loop must be told how Θ_d moves. Not offered.
@@ -93,14 +99,20 @@ Strategies (``feedforward``):
 The thrust is F = m‖u_a‖ (the force magnitude u asks for; R(Θ_d) U = u exactly). The control
 law u itself does not use f_ext: disturbance rejection is the law's own.
 
+Limits (``params``; none by default, as in the paper). A finite ``max_tilt_rad`` scales the
+horizontal part of u_a into the tilt cone before (19-20), with the derivatives of the scaled
+vector (:func:`~uavbench.control.flatness.limit_tilt`), and flags ``limit="tilt"``. A finite
+``max_thrust_n`` is clipped by the plant; the chain above then uses the thrust the plant
+applies (F = max_thrust_n, constant while clipped) rather than the one asked for.
+
 Infeasible demands. Eqs. (19-20) need u_a3 > 0 (a quadrotor cannot push downwards). When the
 law asks for less than :data:`~uavbench.control.params.MIN_VERTICAL_ACCEL_MPS2` the vertical
-component is clamped and the command is flagged ``saturated``. With the paper's gains the
-position loop starts as a PD with stiffness a(t0) ≈ -73.6 s⁻² (ρ1p = 40), so an initial
-vertical offset above g/73.6 = 0.13 m already asks for this; the paper notes that its initial
-errors are small. The perturbed-start test (offsets up to 1 m) therefore runs this law with
-ρ1p = 4 (initial stiffness 8.8 s⁻²) inside a thrust-to-weight-2.5 limit, and the paper's gains
-from offsets up to 0.1 m.
+component is clamped and the command is flagged ``saturated`` (``limit="vertical_accel"``).
+With the paper's gains the position loop starts as a PD with stiffness a(t0) ≈ -73.6 s⁻²
+(ρ1p = 40), so an initial vertical offset above g/73.6 = 0.13 m already asks for this; the
+paper notes that its initial errors are small. The perturbed-start test (offsets up to 1 m)
+therefore runs this law with ρ1p = 4 (initial stiffness 8.8 s⁻²) inside a thrust-to-weight
+2.5 limit, and the paper's gains from offsets up to 0.1 m.
 
 Other notes. κ̇ jumps at t0 + t1 (χ1 is piecewise), so u jumps there by an amount
 proportional to the error at that time. The controller runs at the simulator's rate with its

@@ -115,11 +115,13 @@ def test_numbers_in_the_index_come_from_the_files(run_dir):
     assert f"| max speed (m/s) | {traj['max_speed_mps']:.4g} |" in md
     for d in (out / "tracking").iterdir():
         m = json.loads((d / "metrics.json").read_text())
-        dist = "on" if m["disturbance"] else "off"
-        row = re.search(rf"\| {m['controller']} \| {dist} \| (\w+) \| ([^|]+) \|", md)
+        dist = re.escape(m["disturbance_label"])
+        lead = rf"\| {m['controller']} \| {dist} \| {m['limits_name']} \|"
+        row = re.search(lead + r" (\w+) \| ([^|]*) \| ([^|]+) \|", md)
         assert row, d.name
         assert row.group(1) == m["status"]
-        assert row.group(2).strip() == f"{m['rmse_position_m']:.3g}"
+        assert row.group(2).strip() == m["reason"]
+        assert row.group(3).strip() == f"{m['rmse_position_m']:.3g}"
 
 
 def test_html_is_self_contained_with_every_image(run_dir):

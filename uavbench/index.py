@@ -156,23 +156,59 @@ def _differences(compared: list[Ratio], runs, traj: dict | None, tracking: list[
                 f"{_g(j)} m/s³ and {_g(sn)} m/s⁴ ({'within' if within else 'not within'} ±1)."
             )
     for m in tracking:
-        if m.get("controller") == "prescribed" and m.get("disturbance"):
-            if m.get("status") != "completed":
+        if m.get("controller") != "prescribed" or not m.get("disturbance"):
+            continue
+        label = _disturbance_label(m)
+        persistent = (m.get("disturbance_params") or {}).get("duration_s") is None
+        after = _g(m.get("max_position_error_after_recovery_m"))
+        if m.get("limits_name", "none") != "none":
+            if not persistent:
                 out.append(
-                    "With the paper's disturbance (10 N sinusoids on a 1.12 kg vehicle, from "
-                    f"t = 10 s) our prescribed-time flight ends '{m.get('status')}': the "
-                    "disturbance needs tilts near 80° and, where its vertical part nearly "
-                    "cancels the weight, a thrust below zero, which is clipped. The paper "
-                    "reports rapid convergence after the disturbance; we reproduce bounded "
-                    f"errors (RMSE {_g(m.get('rmse_position_m'))} m) but not a clean "
-                    "completion."
+                    f"The paper states no actuator limits. Under {m['limits_name']} limits "
+                    f"the {label} ends our prescribed-time flight '{m.get('status')}'"
+                    + (f" ({m['reason']})" if m.get("reason") else "")
+                    + f"; from pulse end + T to the end its largest error is {after} m."
                 )
-            else:
-                out.append(
-                    "With the paper's disturbance our prescribed-time flight completes "
-                    f"(RMSE {_g(m.get('rmse_position_m'))} m), as the paper reports."
-                )
+            continue
+        if persistent:
+            out.append(
+                "Read as persistent (our stress test), the paper's disturbance (10 N on a "
+                f"1.12 kg vehicle) ends our prescribed-time flight '{m.get('status')}'"
+                + (f": {m['reason']}" if m.get("reason") else "")
+                + ". It needs tilts near 80° and, where its vertical part nearly cancels the "
+                "weight (t ≈ 15.7 s), a downward push; the paper's wording ('instantaneous', "
+                "'converge after the disturbance') describes a disturbance that ends."
+            )
+        elif m.get("status") == "completed":
+            peak = _g(m.get("max_position_error_during_disturbance_m"))
+            out.append(
+                f"With the paper's disturbance read as a {label}, our prescribed-time flight "
+                f"completes: its error peaks at {peak} m, and from pulse end + T to the end "
+                f"its largest error is {after} m, as the paper reports ('both errors rapidly "
+                "converge after the disturbance')."
+            )
+        else:
+            out.append(
+                f"With the paper's disturbance read as a {label}, our prescribed-time flight ends "
+                f"'{m.get('status')}': {m.get('reason') or m.get('message')}. The paper "
+                "reports rapid convergence after the disturbance."
+            )
     return out
+
+
+def _disturbance_label(m: dict) -> str:
+    """A flight's disturbance as the tracking table names it."""
+    if not m.get("disturbance"):
+        return "off"
+    return m.get("disturbance_label") or (m.get("disturbance_params") or {}).get("label") or "on"
+
+
+def _flight_order(m: dict) -> tuple:
+    """Tracking rows: prescribed first; off, pulse, persistent; limits none first."""
+    params = m.get("disturbance_params") or {}
+    kind = 0 if not m.get("disturbance") else (2 if params.get("duration_s") is None else 1)
+    return (m.get("controller") != "prescribed", str(m.get("controller")), kind,
+            m.get("limits_name", "none") != "none")  # fmt: skip
 
 
 def paper_rows_3d(runs) -> list:
@@ -443,43 +479,71 @@ def write_index(out: str | Path) -> Path:
     tdir = out / "tracking"
     tracking: list[dict] = []  # every flight's metrics, also for the differences below
     if tdir.exists():
-        rows, images = [], []
+        flights = []
         for d in sorted(p for p in tdir.iterdir() if p.is_dir()):
             m = _load(d / "metrics.json")
-            if not m:
-                continue
+            if m:
+                flights.append((_flight_order(m), d, m))
+        rows, images = [], []
+        for _, d, m in sorted(flights, key=lambda f: f[0]):
             tracking.append(m)
             rows.append(
                 [
                     m.get("controller"),
-                    "on" if m.get("disturbance") else "off",
+                    _disturbance_label(m),
+                    m.get("limits_name", "none"),
                     m.get("status"),
+                    m.get("reason") or m.get("message") or "",
                     _g(m.get("rmse_position_m")),
-                    _g(m.get("max_position_error_m")),
                     _g(m.get("max_position_error_after_T_m")),
-                    _g(m.get("rmse_attitude_rad")),
+                    _g(m.get("max_position_error_during_disturbance_m")),
+                    _g(m.get("max_position_error_after_recovery_m")),
+                    _g(m.get("max_tilt_deg")),
                     _g(m.get("max_thrust_n")),
                 ]
             )
             if (d / "tracking.png").exists():
-                images.append((d / "tracking.png", f"Tracking: {d.name.replace('_', ', ')}"))
+                images.append(
+                    (
+                        d / "tracking.png",
+                        f"Tracking: {m.get('controller')}, {_disturbance_label(m)}, "
+                        f"limits {m.get('limits_name', 'none')}",
+                    )
+                )
         if rows:
             doc.h("Tracking")
             doc.p(
                 "Quadrotor m = 1.12 kg, I = diag(0.01, 0.0082, 0.0148) kg·m², prescribed-time "
-                "position and attitude laws (ρ1 = 1, ρ1p = 40, ρ2 = 1, ρ2a = 30, T = 5 s) and "
-                "a geometric baseline, RK4 at 1 kHz; the paper's disturbances act from "
-                "t = 10 s in the 'on' rows."
+                "position and attitude laws (ρ1 = 1, ρ1p = 40, ρ2 = 1, ρ2a = 30, T = 5 s, the "
+                "paper's model-only feed-forward) and a geometric baseline, RK4 at 1 kHz. The "
+                "paper's disturbances start at t = 10 s; the paper calls them instantaneous, "
+                "so the main reading is a pulse (its window is in the disturbance column), "
+                "and the persistent reading is a stress test. Limits: none is the paper's "
+                "model; realistic is thrust-to-weight 2 and tilt 45°."
+            )
+            doc.p(
+                "Every column means the same for every row, and the windows are those of "
+                "the pulse also for flights without it (t0 + T = 5 s; pulse [10, 11) s): "
+                "**after T** is the largest position error from t0 + T to the end; "
+                "**during** over the disturbance window (persistent: from 10 s to the end); "
+                "**from pulse end + T** from the pulse's end plus T (16 s) to the end, where "
+                "the error must be back at its undisturbed level (– for the persistent case, "
+                "which has no end, and for a flight that stopped earlier). **reason** says, "
+                "for a diverged flight, which bound it crossed and when, and for a saturated "
+                "one, which limits clipped it and on how many steps."
             )
             doc.table(
                 [
                     "controller",
                     "disturbance",
+                    "limits",
                     "status",
+                    "reason",
                     "RMSE pos (m)",
-                    "max pos (m)",
                     "max pos after T (m)",
-                    "RMSE att (rad)",
+                    "max pos during (m)",
+                    "max pos from pulse end + T (m)",
+                    "max tilt (°)",
                     "max thrust (N)",
                 ],
                 rows,

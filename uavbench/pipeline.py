@@ -11,8 +11,10 @@ and the report says what completed):
    with their trees (paper Figs. 6–7), clearly labelled as single runs;
 4. **trajectory**: the hybrid jerk/snap trajectory of the winner's path with the paper's
    parameters, validated (``DIR/trajectory``);
-5. **track**: the prescribed-time controller and the baseline, with and without the
-   paper's disturbance (``DIR/tracking/<controller>_<disturbance>``);
+5. **track**: the prescribed-time controller and the baseline, without and with the
+   paper's disturbance read as a 1 s pulse (no limits, as the paper), with it under
+   realistic limits, and with it persistent as a stress test
+   (``DIR/tracking/<controller>_<nominal|disturbed|disturbed_realistic|persistent>``);
 6. **index**: ``DIR/index.md`` and a self-contained ``DIR/index.html``; every number in
    them is read back from the files above.
 """
@@ -366,17 +368,31 @@ def execute(plan: Plan, argv: list[str] | None = None) -> int:
         return {"traj": str(tdir / "traj.json"), "plot": str(tdir / "trajectory.png")}
 
     def do_track(ctx):
-        from .commands import track as cmd
+        import math
 
+        from .commands import track as cmd
+        from .control.disturbance import DEFAULT_PULSE_S
+
+        # (folder, disturbance on, its duration s, limits): the paper's case (pulse, no
+        # limits), undisturbed, under realistic limits, and the persistent stress test
+        flights = (
+            ("nominal", False, DEFAULT_PULSE_S, "none"),
+            ("disturbed", True, DEFAULT_PULSE_S, "none"),
+            ("disturbed_realistic", True, DEFAULT_PULSE_S, "realistic"),
+            ("persistent", True, math.inf, "none"),
+        )
         outputs = {}
         for controller in ("prescribed", "baseline"):
-            for dist in (True, False):
-                d = out / "tracking" / f"{controller}_{'disturbed' if dist else 'nominal'}"
+            for name, dist, dist_s, limits in flights:
+                d = out / "tracking" / f"{controller}_{name}"
                 args = argparse.Namespace(
                     trajectory=str(out / "trajectory" / "traj.json"),
                     out=str(d),
                     controller=controller,
                     disturbance=dist,
+                    disturbance_duration=dist_s,
+                    limits=limits,
+                    feedforward=None,
                     duration=None,
                     rate=1000.0,
                 )
