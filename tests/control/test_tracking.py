@@ -205,3 +205,13 @@ def test_result_table_and_metrics():
     m = res.metrics()
     assert m["controller"] == "baseline" and m["disturbance"] is False
     assert m["max_position_error_after_T_m"] is None  # 1 s run: no samples after T
+
+
+def test_limit_sets_by_name():
+    none, realistic = with_limits("none"), with_limits("realistic")
+    assert not none.has_limits and realistic.has_limits
+    assert realistic.max_thrust_n == pytest.approx(2.0 * PAPER_QUADROTOR.hover_thrust_n)
+    assert np.degrees(realistic.max_tilt_rad) == pytest.approx(45.0)
+    assert none.limits_dict()["max_thrust_n"] is None
+    with pytest.raises(ValueError, match="limits 'tight'"):
+        with_limits("tight")
