@@ -279,16 +279,16 @@ class PrescribedTimeController:
         ed = (x[3] - r1[0], x[4] - r1[1], x[5] - r1[2])
         ua = [r2[0] + a * e[0] + b * ed[0], r2[1] + a * e[1] + b * ed[1], 0.0]
         ua[2] = r2[2] + a * e[2] + b * ed[2] + g
-        limits = []
+        limit = ""  # the controller's own limits that clamped this step (Command.limit)
         if ua[2] < MIN_VERTICAL_ACCEL_MPS2:
             ua[2] = MIN_VERTICAL_ACCEL_MPS2
-            limits.append(LIMIT_VERTICAL_ACCEL)
-        tilt_limited = self._tilt_limited and limit_tilt(ua, _ZERO3, _ZERO3, p.max_tilt_rad)[3]
-        if tilt_limited:
-            limits.append(LIMIT_TILT)
-            ua_cmd = limit_tilt(ua, _ZERO3, _ZERO3, p.max_tilt_rad)[0]
-        else:
-            ua_cmd = ua
+            limit = LIMIT_VERTICAL_ACCEL
+        ua_cmd = ua
+        tilt_limited = False
+        if self._tilt_limited:
+            ua_cmd, _, _, tilt_limited = limit_tilt(ua, _ZERO3, _ZERO3, p.max_tilt_rad)
+            if tilt_limited:
+                limit = f"{limit}+{LIMIT_TILT}" if limit else LIMIT_TILT
         nrm = math.sqrt(ua_cmd[0] * ua_cmd[0] + ua_cmd[1] * ua_cmd[1] + ua_cmd[2] * ua_cmd[2])
         # the specific thrust the plant applies (it clips F at max_thrust_n)
         thrust_capped = nrm > self._max_specific_thrust
@@ -350,4 +350,4 @@ class PrescribedTimeController:
             j22 * q1 + j23 * q2 + cq1,
             j13 * q0 + j23 * q1 + j33 * q2 + cq2,
         )
-        return Command(m * nrm, tau, (phi_d, theta_d, r0[3]), bool(limits), "+".join(limits))
+        return Command(m * nrm, tau, (phi_d, theta_d, r0[3]), bool(limit), limit)
