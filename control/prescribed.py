@@ -81,11 +81,17 @@ disturbance these are the exact derivatives of Θ_d(t) along the closed loop, wh
 makes the attitude error obey its designed dynamics; with one they miss only ḋ_p/m in e_p⁽³⁾.
 Strategies (``feedforward``):
 
-- ``"measured"`` (default): as above.
-- ``"model"``: f_ext = 0 (the undisturbed model). Exact without disturbance, but under the
-  paper's d_p the derivative picks up a bias b·d_p/m (|b| ≈ 49 s⁻¹ after T, d_p/m ≈ 9 m/s²),
-  tens of rad/s in Θ̇_d, and the cascade diverges (measured: tilt beyond the bound 1.7 s after
-  the disturbance starts). Kept for the comparison.
+- ``"model"`` (default): f_ext = 0, the undisturbed model: the paper's law, which states no
+  other. Exact without disturbance. Under a disturbance Θ̇_d picks up a bias b·d_p/m
+  (|b| ≈ 49 s⁻¹ after T, |d_p|/m up to 12.6 m/s²), so the attitude lags its reference while
+  the disturbance acts; the position error stays bounded and both recover when it ends.
+  Measured on the default world's trajectory under the default 1 s pulse: completed, peak
+  position error 0.054 m, back to the undisturbed 2e-7 m by pulse end + T. It stops coping
+  when the disturbance lasts: a 2.5 s pulse saturates, 3 s and the persistent case diverge.
+- ``"measured"`` (ours): f_ext as above, an accelerometer's reading. Peak error 0.040 m under
+  the same pulse; it flies pulses up to 3 s and the persistent case (saturated only near
+  t = 15.7 s, where the vertical disturbance nearly cancels the weight). Kept for comparison
+  and for long disturbances. The measurements are in ``docs/control.md``.
 - Feeding forward only the reference's derivatives (X_d⁽³⁾, X_d⁽⁴⁾) diverges even without
   disturbance with the paper's gains: the position loop's fast pole (ρ1p = 40) is faster than
   the attitude loop's (ρ2a = 30), so the attitude loop must be told how Θ_d moves. Not offered.
@@ -93,14 +99,20 @@ Strategies (``feedforward``):
 The thrust is F = m‖u_a‖ (the force magnitude u asks for; R(Θ_d) U = u exactly). The control
 law u itself does not use f_ext: disturbance rejection is the law's own.
 
+Limits (``params``; none by default, as in the paper). A finite ``max_tilt_rad`` scales the
+horizontal part of u_a into the tilt cone before (19-20), with the derivatives of the scaled
+vector (:func:`~uavbench.control.flatness.limit_tilt`), and flags ``limit="tilt"``. A finite
+``max_thrust_n`` is clipped by the plant; the chain above then uses the thrust the plant
+applies (F = max_thrust_n, constant while clipped) rather than the one asked for.
+
 Infeasible demands. Eqs. (19-20) need u_a3 > 0 (a quadrotor cannot push downwards). When the
 law asks for less than :data:`~uavbench.control.params.MIN_VERTICAL_ACCEL_MPS2` the vertical
-component is clamped and the command is flagged ``saturated``. With the paper's gains the
-position loop starts as a PD with stiffness a(t0) ≈ -73.6 s⁻² (ρ1p = 40), so an initial
-vertical offset above g/73.6 = 0.13 m already asks for this; the paper notes that its initial
-errors are small. The perturbed-start test (offsets up to 1 m) therefore runs this law with
-ρ1p = 4 (initial stiffness 8.8 s⁻²) inside a thrust-to-weight-2.5 limit, and the paper's gains
-from offsets up to 0.1 m.
+component is clamped and the command is flagged ``saturated`` (``limit="vertical_accel"``).
+With the paper's gains the position loop starts as a PD with stiffness a(t0) ≈ -73.6 s⁻²
+(ρ1p = 40), so an initial vertical offset above g/73.6 = 0.13 m already asks for this; the
+paper notes that its initial errors are small. The perturbed-start test (offsets up to 1 m)
+therefore runs this law with ρ1p = 4 (initial stiffness 8.8 s⁻²) inside a thrust-to-weight
+2.5 limit, and the paper's gains from offsets up to 0.1 m.
 
 Other notes. κ̇ jumps at t0 + t1 (χ1 is piecewise), so u jumps there by an amount
 proportional to the error at that time. The controller runs at the simulator's rate with its
@@ -111,17 +123,26 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 
-from .base import Command
-from .dynamics import _inertia_coriolis
-from .flatness import desired_roll_pitch
+from .base import LIMIT_TILT, LIMIT_VERTICAL_ACCEL, Command
+from .dynamics import scalar_inertia_coriolis
+from .flatness import desired_roll_pitch, limit_tilt
 from .params import MIN_VERTICAL_ACCEL_MPS2, PAPER_QUADROTOR, QuadrotorParams
 from .timescale import PrescribedTimeScale, gain_schedule
 
-__all__ = ["PrescribedTimeController", "PrescribedTimeGains"]
+__all__ = ["FEEDFORWARD_LAWS", "PrescribedTimeController", "PrescribedTimeGains"]
+
+#: The feed-forward laws of the Θ̇_d, Θ̈_d chain (module docstring), as metrics.json names them.
+FEEDFORWARD_LAWS = {
+    "model": "the paper's: derivatives of the attitude reference along the undisturbed model "
+    "(default; it flies the pulse disturbance, see docs/control.md)",
+    "measured": "ours: the same with the measured non-thrust specific force (accelerometer) "
+    "added; kept for comparison and for persistent disturbances",
+}
 
 _TWO_PI = 2.0 * math.pi
+_ZERO3 = (0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -187,12 +208,14 @@ class PrescribedTimeController:
     params: QuadrotorParams = PAPER_QUADROTOR
     gains: PrescribedTimeGains = field(default_factory=PrescribedTimeGains)
     name: str = "prescribed"
-    feedforward: str = "measured"
+    feedforward: str = "model"
     _scale: PrescribedTimeScale = field(init=False, repr=False, compare=False)
     _gains_before: tuple = field(init=False, repr=False, compare=False)
     _gains_after: tuple = field(init=False, repr=False, compare=False)
+    _tilt_limited: bool = field(init=False, repr=False, compare=False)
+    _max_specific_thrust: float = field(init=False, repr=False, compare=False)
 
-    FEEDFORWARD = ("measured", "model")
+    FEEDFORWARD = ("model", "measured")
 
     def __post_init__(self) -> None:
         if self.feedforward not in self.FEEDFORWARD:
@@ -201,6 +224,10 @@ class PrescribedTimeController:
             )
         scale = self.gains.time_scale
         object.__setattr__(self, "_scale", scale)
+        object.__setattr__(self, "_tilt_limited", math.isfinite(self.params.max_tilt_rad))
+        object.__setattr__(
+            self, "_max_specific_thrust", self.params.max_thrust_n / self.params.mass_kg
+        )
         # outside [t0, t0 + T) κ is constant: its gains are computed once
         gn = self.gains
         for attr, kap in (
@@ -215,6 +242,15 @@ class PrescribedTimeController:
     def settle_window_s(self) -> tuple[float, float]:
         """(t0, t0 + T), s."""
         return self.gains.t0_s, self.gains.t0_s + self.gains.T_s
+
+    def describe(self) -> dict:
+        """What ``metrics.json`` records of this controller: its law, feed-forward, gains."""
+        return {
+            "law": "prescribed-time position and attitude laws (paper eqs. 25, 30)",
+            "feedforward": self.feedforward,
+            "feedforward_law": FEEDFORWARD_LAWS[self.feedforward],
+            "gains": asdict(self.gains),
+        }
 
     def __call__(
         self, t: float, state: Sequence[float], reference: Sequence[Sequence[float]]
@@ -243,10 +279,20 @@ class PrescribedTimeController:
         ed = (x[3] - r1[0], x[4] - r1[1], x[5] - r1[2])
         ua = [r2[0] + a * e[0] + b * ed[0], r2[1] + a * e[1] + b * ed[1], 0.0]
         ua[2] = r2[2] + a * e[2] + b * ed[2] + g
-        saturated = ua[2] < MIN_VERTICAL_ACCEL_MPS2
-        if saturated:
+        limit = ""  # the controller's own limits that clamped this step (Command.limit)
+        if ua[2] < MIN_VERTICAL_ACCEL_MPS2:
             ua[2] = MIN_VERTICAL_ACCEL_MPS2
-        nrm = math.sqrt(ua[0] * ua[0] + ua[1] * ua[1] + ua[2] * ua[2])
+            limit = LIMIT_VERTICAL_ACCEL
+        ua_cmd = ua
+        tilt_limited = False
+        if self._tilt_limited:
+            ua_cmd, _, _, tilt_limited = limit_tilt(ua, _ZERO3, _ZERO3, p.max_tilt_rad)
+            if tilt_limited:
+                limit = f"{limit}+{LIMIT_TILT}" if limit else LIMIT_TILT
+        nrm = math.sqrt(ua_cmd[0] * ua_cmd[0] + ua_cmd[1] * ua_cmd[1] + ua_cmd[2] * ua_cmd[2])
+        # the specific thrust the plant applies (it clips F at max_thrust_n)
+        thrust_capped = nrm > self._max_specific_thrust
+        nrm_applied = self._max_specific_thrust if thrust_capped else nrm
 
         # measured body z axis and its rate
         phi, theta, psi = x[6], x[7], x[8]
@@ -269,14 +315,25 @@ class PrescribedTimeController:
             fe = (x[12], x[13], x[14] - g)
         else:
             fe = (0.0, 0.0, -g)
-        edd = [nrm * b3[i] - r2[i] + fe[i] for i in range(3)]
+        edd = [nrm_applied * b3[i] - r2[i] + fe[i] for i in range(3)]
         ua_d = [r3[i] + ad * e[i] + (a + bd) * ed[i] + b * edd[i] for i in range(3)]
-        nrm_d = (ua[0] * ua_d[0] + ua[1] * ua_d[1] + ua[2] * ua_d[2]) / nrm
-        eddd = [nrm_d * b3[i] + nrm * b3d[i] - r3[i] for i in range(3)]
+        if tilt_limited:  # the applied vector's rate: first order of the cone map
+            ua_cmd_d = limit_tilt(ua, ua_d, _ZERO3, p.max_tilt_rad)[1]
+        else:
+            ua_cmd_d = ua_d
+        if thrust_capped:
+            nrm_d = 0.0
+        else:
+            nrm_d = (
+                ua_cmd[0] * ua_cmd_d[0] + ua_cmd[1] * ua_cmd_d[1] + ua_cmd[2] * ua_cmd_d[2]
+            ) / nrm
+        eddd = [nrm_d * b3[i] + nrm_applied * b3d[i] - r3[i] for i in range(3)]
         c1, c2 = 2.0 * ad + bdd, a + 2.0 * bd
         ua_dd = [r4[i] + add * e[i] + c1 * ed[i] + c2 * edd[i] + b * eddd[i] for i in range(3)]
+        if tilt_limited:
+            ua_cmd, ua_cmd_d, ua_dd, _ = limit_tilt(ua, ua_d, ua_dd, p.max_tilt_rad)
         phi_d, theta_d, phi_dd1, theta_dd1, phi_dd2, theta_dd2 = desired_roll_pitch(
-            ua, ua_d, ua_dd, r0[3], r1[3], r2[3]
+            ua_cmd, ua_cmd_d, ua_dd, r0[3], r1[3], r2[3]
         )
 
         # attitude law: Θ̈_cmd = Θ̈_d + a_a e_a + b_a ė_a, τ = J Θ̈_cmd + C Θ̇
@@ -285,7 +342,7 @@ class PrescribedTimeController:
         q0 = phi_dd2 + aa * ea0 + ba * (dphi - phi_dd1)
         q1 = theta_dd2 + aa * ea1 + ba * (dtheta - theta_dd1)
         q2 = r2[3] + aa * ea2 + ba * (dpsi - r1[3])
-        j13, j22, j23, j33, cq0, cq1, cq2 = _inertia_coriolis(
+        j13, j22, j23, j33, cq0, cq1, cq2 = scalar_inertia_coriolis(
             sf, cf, st, ct, dphi, dtheta, dpsi, i1, i2, i3
         )
         tau = (
@@ -293,4 +350,4 @@ class PrescribedTimeController:
             j22 * q1 + j23 * q2 + cq1,
             j13 * q0 + j23 * q1 + j33 * q2 + cq2,
         )
-        return Command(m * nrm, tau, (phi_d, theta_d, r0[3]), saturated)
+        return Command(m * nrm, tau, (phi_d, theta_d, r0[3]), bool(limit), limit)

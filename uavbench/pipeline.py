@@ -11,8 +11,10 @@ and the report says what completed):
    with their trees (paper Figs. 6–7), clearly labelled as single runs (non-blocking);
 4. **trajectory**: the hybrid jerk/snap trajectory of the winner's path with the paper's
    parameters, validated (``DIR/trajectory``);
-5. **track**: the prescribed-time controller and the baseline, with and without the
-   paper's disturbance (``DIR/tracking/<controller>_<disturbance>``);
+5. **track**: the prescribed-time controller and the baseline, without and with the
+   paper's disturbance read as a 1 s pulse (no limits, as the paper), with it under
+   realistic limits, and with it persistent as a stress test
+   (``DIR/tracking/<controller>_<nominal|disturbed|disturbed_realistic|persistent>``);
 6. the preset's further sweeps (``DIR/<name>``), which do not depend on the chain;
 7. **index**: ``DIR/index.md`` and a self-contained ``DIR/index.html``; every number in
    them is read back from the files above.
@@ -375,17 +377,31 @@ def stage_trajectory(ctx: Context) -> dict[str, str]:
 
 
 def stage_track(ctx: Context) -> dict[str, str]:
-    from .commands import track as cmd
+    import math
 
+    from .commands import track as cmd
+    from .control.disturbance import DEFAULT_PULSE_S
+
+    # (folder, disturbance on, its duration s, limits): the paper's case (pulse, no
+    # limits), undisturbed, under realistic limits, and the persistent stress test
+    flights = (
+        ("nominal", False, DEFAULT_PULSE_S, "none"),
+        ("disturbed", True, DEFAULT_PULSE_S, "none"),
+        ("disturbed_realistic", True, DEFAULT_PULSE_S, "realistic"),
+        ("persistent", True, math.inf, "none"),
+    )
     outputs = {}
     for controller in ("prescribed", "baseline"):
-        for dist in (True, False):
-            d = ctx.out / "tracking" / f"{controller}_{'disturbed' if dist else 'nominal'}"
+        for name, dist, dist_s, limits in flights:
+            d = ctx.out / "tracking" / f"{controller}_{name}"
             args = argparse.Namespace(
                 trajectory=str(ctx.out / "trajectory" / "traj.json"),
                 out=str(d),
                 controller=controller,
                 disturbance=dist,
+                disturbance_duration=dist_s,
+                limits=limits,
+                feedforward=None,
                 duration=None,
                 rate=1000.0,
             )
