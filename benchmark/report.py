@@ -32,6 +32,7 @@ import numpy as np
 import pandas as pd
 
 from . import stats
+from .database import experiment_parameters
 
 __all__ = ["Report", "compact_png", "load_progress", "load_runs", "write_report"]
 
@@ -81,7 +82,9 @@ def load_runs(db: str | os.PathLike) -> pd.DataFrame:
     with sqlite3.connect(db) as conn:
         runs = pd.read_sql("SELECT * FROM runs", conn)
         cfgs = pd.read_sql("SELECT id, name, settings FROM plannerConfigs", conn)
-        exps = pd.read_sql("SELECT * FROM experiments", conn)
+        exps = pd.read_sql("SELECT id, name, timelimit FROM experiments", conn).merge(
+            experiment_parameters(conn), left_on="id", right_on="experimentid", how="left"
+        )
     cfgs["planner"] = cfgs["name"].str.replace(r"^(geometric_|control_)", "", regex=True)
     cfgs["language"] = [
         _settings_dict(s).get("language", "C++") for s in cfgs["settings"].fillna("")
@@ -428,8 +431,8 @@ def fig_cost_time(
 
 
 EFFORT_COLUMNS = [
-    ("state_checks", "state checks"),
-    ("segment_checks", "segment checks"),
+    # state + segment: OMPL's RRT* family checks samples through segments only
+    ("checks", "collision checks (state + segment)"),
     ("samples", "samples drawn"),
     ("graph_states", "graph states (tree nodes)"),
 ]
@@ -612,8 +615,15 @@ def _methods(config: dict[str, Any] | None, runs: pd.DataFrame) -> str:
             else ""
         )
         + "All collision checks, for every planner, run in the same Python checker called "
-        "from OMPL, so the counts of state and segment checks, samples and tree nodes are "
-        "hardware-independent and directly comparable across planners; wall times are not: "
+        "from OMPL and are counted there, so effort is hardware-independent: `checks` "
+        "(state checks + segment checks) compares across planners, while its two parts do "
+        "not: OMPL's RRT* and Informed RRT* test a new sample only through the segment that "
+        "would connect it (their one state check is OMPL's check of the start), while "
+        "RRTConnect, AORRTC and our Python planners also test samples as states; a segment "
+        "check is one exact continuous test of a straight motion, never a series of state "
+        "checks, and checks made after the planner returns (OMPL's solution checks and "
+        "simplification) are not counted. Samples "
+        "and tree nodes are hardware-independent too; wall times are not: "
         "a Python planner pays a higher per-operation cost than a C++ one. Every planner "
         "ran inside a thin timing wrapper that stamps each new best solution to within one "
         "planner iteration (first-solution times are exact, not on OMPL's 50 ms grid)."

@@ -347,16 +347,19 @@ def merge_logs(shard_logs: list[Path], out: Path) -> None:
 
 
 def build_database(logs: list[Path], db: Path) -> None:
-    """OMPL's log reader + views, into a temporary file renamed over ``db``."""
+    """OMPL's log reader + views + :func:`~.database.finish_database`, renamed over ``db``."""
     from ompl.tools import computeViews, readBenchmarkLog
+
+    from .database import finish_database
 
     tmp = db.with_name(db.name + ".tmp")
     tmp.unlink(missing_ok=True)
     with contextlib.redirect_stdout(io.StringIO()):  # the reader prints every file it parses
         readBenchmarkLog(str(tmp), [str(p) for p in logs], False)
         computeViews(str(tmp), False)
-    with sqlite3.connect(tmp) as conn:  # sanity: the file is a readable database
-        conn.execute("SELECT COUNT(*) FROM runs").fetchone()
+    with sqlite3.connect(tmp) as conn:
+        finish_database(conn)  # what Planner Arena needs (docs/planner-arena.md)
+        conn.execute("SELECT COUNT(*) FROM runs").fetchone()  # sanity: a readable database
     os.replace(tmp, db)
 
 

@@ -3,7 +3,7 @@
 ``python -m uavbench.benchmark.worker SHARD.json`` builds the OMPL problem, runs OMPL's
 ``ompl.tools.Benchmark`` with the planner wrapped in
 :class:`~uavbench.benchmark.instrument.InstrumentedPlanner`, injects our metrics and
-progress rows into the recorded experiment data (the route OMPL_NOTES verifies: post-run
+progress rows into the recorded experiment data (the route docs/ompl-bindings.md verifies: post-run
 callbacks only see copies), and saves the OMPL log atomically, with a side file
 ``<log>.json`` holding the spec hash (for resume), per-run errors and every run's final
 path (exact solutions only). A fresh process per shard means OMPL's RNG can be seeded
@@ -27,11 +27,23 @@ from .config import split_variant
 from .instrument import InstrumentedPlanner, RunRecord
 from .world import world_from_dict
 
-__all__ = ["PROGRESS_PREFIX", "run_shard"]
+__all__ = ["MIN_GRID_STEPS", "PROGRESS_PREFIX", "run_shard"]
 
 PROGRESS_PREFIX = "@@run "
 #: progress times are written rounded to 1e-9 s; an event counts at its own (rounded) row
 _TIME_EPS = 1e-9
+#: slack (in grid steps) when counting steps: 0.3 / 0.05 is 5.999999999999999 in floating point
+_GRID_EPS = 1e-9
+#: Fewest steps of the progress grid every run shares. Planner Arena smooths progress with
+#: loess (span 0.1, degree 2) per planner; runs on one grid tie at every grid time, and with
+#: fewer than about 40 distinct times the fit fails ("near singularities", "svddc failed in
+#: l2fit"). Measured by ``benchmarks/bench_planner_arena.py`` (docs/planner-arena.md).
+MIN_GRID_STEPS = 50
+#: Fewest row times from a run's first solution to the horizon: a planner with a single
+#: solved run still gets a curve (measured: below 50 rows the fit fails in 1-10 % of random
+#: cases, "Chernobyl! trL>n"; at 50, in none of 7000). A run solved too late for the shared
+#: grid to give it that many gets this many even steps of its own after its first solution.
+MIN_SOLVED_TIMES = 50
 
 #: registry/stat keys mapped onto the harness's own columns (not repeated as extra columns)
 _HANDLED_STATS = {
@@ -69,11 +81,43 @@ def _column(key: str, value: Any) -> str:
 
 
 def _progress_rows(rec: RunRecord, interval: float, horizon: float) -> list[dict[str, str]]:
-    """Best cost over time: every improvement (exact times) plus a regular grid."""
+    """Best cost over time on an even grid from 0 to ``horizon``, plus every improvement.
+
+    Parameters
+    ----------
+    rec : RunRecord
+        The run's solution events (a Python planner's own progress if it reports one).
+    interval : float
+        Largest grid step, s; the grid has ``ceil(horizon / interval)`` even steps, at
+        least :data:`MIN_GRID_STEPS`. A run solved too late for :data:`MIN_SOLVED_TIMES`
+        grid rows to follow its first solution also gets that many even steps of its own
+        from the first solution to ``horizon``.
+    horizon : float
+        Where the grid ends, s (the last row). Pass the run's time limit (or the horizon
+        of its budget): a planner that stops early (first-solution planners stop within
+        milliseconds) keeps its best cost to the horizon, so every run of an experiment
+        covers the same grid and Planner Arena's loess smoothing has data across the
+        whole time axis.
+
+    Returns
+    -------
+    list of dict
+        Rows ``{"best cost REAL", "time REAL"}`` in time order; best cost is empty
+        before the first exact solution.
+    """
     events = rec.planner_progress or rec.events
     events = sorted((float(t), float(c)) for t, c in events if math.isfinite(t))
-    times = {round(i * interval, 9) for i in range(int(horizon / interval) + 1)}
+    horizon = max(horizon, 0.0)
+    steps = max(math.ceil(horizon / interval - _GRID_EPS), MIN_GRID_STEPS) if horizon else 0
+    times = {round(horizon * i / steps, 9) for i in range(steps + 1)} if steps else {0.0}
     times.update(round(t, 9) for t, _ in events)
+    first = next((t for t, c in events if math.isfinite(c)), math.inf)
+    if first < horizon and sum(t >= first for t in times) < MIN_SOLVED_TIMES:
+        # a late first solution: rows from it on, so the run's curve can be smoothed
+        span = horizon - first
+        times.update(
+            round(first + span * i / MIN_SOLVED_TIMES, 9) for i in range(1, MIN_SOLVED_TIMES + 1)
+        )
     rows = []
     best = math.inf
     k = 0
@@ -134,6 +178,15 @@ def run_shard(spec: dict[str, Any]) -> None:
             else:
                 row["exact clearance REAL"] = None
                 row["exactly valid BOOLEAN"] = False
+            if spec["simplify"] and pts and problem.ss.haveSolutionPath():
+                # OMPL simplified the solution in place before this event and wrote its
+                # "simplified ..." columns; ours follow its naming (Planner Arena pairs them)
+                simple = [
+                    tuple(s[i] for i in range(world.dim))
+                    for s in problem.ss.getSolutionPath().getStates()
+                ]
+                row["simplified exact clearance REAL"] = verifier.path_clearance(simple)
+                row["simplified exactly valid BOOLEAN"] = verifier.path_valid(simple)
             records.append(rec)
             extra.append(row)
         except Exception as exc:  # pragma: no cover - defensive
@@ -163,6 +216,9 @@ def run_shard(spec: dict[str, Any]) -> None:
         stats = rec.planner_stats
         row["state checks INTEGER"] = rec.state_checks
         row["segment checks INTEGER"] = rec.segment_checks
+        # comparable across planners: OMPL's RRT* family checks samples through the motion
+        # validator only (state checks stay near 1), our planners call both
+        row["checks INTEGER"] = rec.state_checks + rec.segment_checks
         fst = stats.get("first_solution_time", rec.first_solution_time)
         fsl = stats.get("first_solution_length", rec.first_solution_length)
         if not rec.exact:
@@ -184,10 +240,10 @@ def run_shard(spec: dict[str, Any]) -> None:
     for key, value in sorted(wrapped.settings().items()):
         pe.common[key] = _fmt(value)
     pe.progressPropertyNames = ["best cost REAL", "time REAL"]
+    # every run's progress spans the same grid, to the time limit (not to where it stopped)
+    horizon = float(spec["time"])
     pe.runsProgressData = [
-        _progress_rows(records[j], spec["progress_interval"], max(records[j].solve_time, 0.0))
-        if j < len(records)
-        else []
+        _progress_rows(records[j], spec["progress_interval"], horizon) if j < len(records) else []
         for j in range(len(runs))
     ]
     errors = [{"run": j, "error": r.error} for j, r in enumerate(records) if r.error is not None]

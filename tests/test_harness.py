@@ -12,6 +12,7 @@ import pandas as pd
 import pytest
 
 from uavbench.benchmark.config import ConfigError, load_config
+from uavbench.benchmark.database import experiment_parameters
 from uavbench.benchmark.runner import run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -46,7 +47,9 @@ def _db(path):
             conn,
         )
         progress = pd.read_sql("SELECT * FROM progress", conn)
-        exps = pd.read_sql("SELECT * FROM experiments", conn)
+        exps = pd.read_sql("SELECT * FROM experiments", conn).merge(
+            experiment_parameters(conn), left_on="id", right_on="experimentid"
+        )
     return runs, progress, exps
 
 
@@ -145,7 +148,7 @@ def test_planner_arena_reads_the_database(sweep):
     for col in METRIC_COLUMNS:
         assert col.replace("_", " ") in attrs
     assert {"dense100_s0", "dense100_s1"} == set(data["problem_names"])
-    assert "world seed" in data["parameters"]
+    assert data["parameters"] == []  # they live in experimentParameters (its Progress tab)
     progress = data["progress"]
     runs = data["runs"]
     py_ids = set(runs.filter(runs["planner"].cast(str).str.contains("SimpleRRT"))["id"])
@@ -337,4 +340,5 @@ def test_progress_row_at_an_event_carries_its_cost():
     rows = _progress_rows(rec, 0.001, 0.003)
     by_time = {float(r["time REAL"]): r["best cost REAL"] for r in rows}
     assert by_time[round(0.000700673001119867, 9)] == "12.5"
-    assert by_time[0.0] == "" and by_time[0.001] == "12.5" and by_time[0.0021] == "11.0"
+    # the grid: 50 even steps of 60 µs to the horizon; 720 µs is the first after the event
+    assert by_time[0.0] == "" and by_time[0.00072] == "12.5" and by_time[0.0021] == "11.0"
