@@ -188,9 +188,8 @@ def fig_cost_time(
 
 
 EFFORT_COLUMNS = [
+    # state + segment: OMPL's RRT* family checks samples through segments only
     ("checks", "collision checks (state + segment)"),
-    ("state_checks", "state checks"),
-    ("segment_checks", "segment checks"),
     ("samples", "samples drawn"),
     ("graph_states", "graph states (tree nodes)"),
 ]

@@ -13,6 +13,8 @@ import sqlite3
 import numpy as np
 import pandas as pd
 
+from .database import experiment_parameters, run_text
+
 __all__ = [
     "at_effort",
     "cost_curves",
@@ -45,8 +47,14 @@ def load_runs(db: str | os.PathLike) -> pd.DataFrame:
     """
     with sqlite3.connect(db) as conn:
         runs = pd.read_sql("SELECT * FROM runs", conn)
+        text = run_text(conn)
         cfgs = pd.read_sql("SELECT id, name, settings FROM plannerConfigs", conn)
-        exps = pd.read_sql("SELECT * FROM experiments", conn)
+        exps = pd.read_sql("SELECT id, name, timelimit FROM experiments", conn).merge(
+            experiment_parameters(conn), left_on="id", right_on="experimentid", how="left"
+        )
+    runs = runs.drop(columns=[c for c in ("stopped_by", "error") if c in runs]).merge(
+        text, left_on="id", right_on="runid", how="left"
+    )
     cfgs["planner"] = cfgs["name"].str.replace(r"^(geometric_|control_)", "", regex=True)
     cfgs["language"] = [
         settings_dict(s).get("language", "C++") for s in cfgs["settings"].fillna("")

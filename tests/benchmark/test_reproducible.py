@@ -16,6 +16,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from uavbench.benchmark.database import run_text
+
 #: the planners the reproducibility promise is tested for (C++ built-ins and ours)
 PLANNERS = (
     "RRTstar",
@@ -66,6 +68,8 @@ def _runs(db: Path) -> pd.DataFrame:
             conn,
         )
         prog = pd.read_sql("SELECT runid, time, best_cost, checks FROM progress", conn)
+        text = run_text(conn)
+    runs = runs.drop(columns=["stopped_by"]).merge(text, left_on="id", right_on="runid")
     runs["run"] = runs.groupby("planner").cumcount()
     # the improvements of each run, in order: (best cost, checks), without grid times
     events = []
@@ -91,7 +95,7 @@ def two_sweeps(tmp_path_factory):
 
 
 def _non_time(df: pd.DataFrame) -> list[str]:
-    drop = TIME_COLUMNS | {"id", "experimentid", "plannerid"}
+    drop = TIME_COLUMNS | {"id", "experimentid", "plannerid", "runid"}
     return [c for c in df.columns if c not in drop and "time" not in c]
 
 
