@@ -1,4 +1,4 @@
-"""Randomized Gradient Descent (RGD) of P-RRT* (Qureshi & Ayaz 2016; SPEC §2).
+"""Randomized Gradient Descent (RGD) of P-RRT* (Qureshi & Ayaz 2016; ``docs/planners.md``).
 
 A sample ``z`` is moved toward an attractor in steps of ``lambda``::
 
@@ -27,6 +27,11 @@ walk is evaluated in jumps: clearance is 1-Lipschitz, so after a clearance ``d``
 ``m`` steps with ``d - m lambda > d_obs`` cannot trigger the obstacle stop and are taken
 at once. Final point, step count and stop reason equal the step-by-step walk's (up to
 floating-point rounding of the sum of equal steps); only the clearance calls are saved.
+
+The clearance may be ``inf`` (a world without obstacles) or any large finite value: the
+jump is then bounded by the steps left and the distance to the attractor before it is
+rounded to an integer, so it never overflows. A ``nan`` clearance stops RGD as an
+obstacle would (nothing is known about the surroundings).
 """
 
 from __future__ import annotations
@@ -101,7 +106,7 @@ def _rgd_steps(z, a, clearance, step, max_steps, d_obs, stop_radius, k_rep, d0, 
             reason = "goal"
             break
         d = clearance(z)
-        if d <= d_obs:
+        if not d > d_obs:  # also stops on nan
             reason = "obstacle"
             break
         length = step if step < dist else dist
@@ -175,16 +180,16 @@ def rgd_line(
         if dist <= stop_radius:
             return p, s, "goal"
         d = clearance(p)
-        if d <= d_obs:
+        if not d > d_obs:  # also stops on nan
             return p, s, "obstacle"
         if (step if step < dist else dist) >= d - _UNSAFE_MARGIN_M:
             return p, s, "unsafe"
-        # the next m - 1 intermediate states can trigger no rule (_JUMP_EPS: rounding margin)
-        m = ceil((d - thr) / step - _JUMP_EPS)
-        g = ceil((dist - stop_radius) / step)
-        if g < m:
-            m = g
-        if max_steps - s < m:
-            m = max_steps - s
+        # the next m - 1 intermediate states can trigger no rule (_JUMP_EPS: rounding margin);
+        # m is capped in floating point first: d may be inf or so large that m overflows
+        left = max_steps - s
+        to_goal = (dist - stop_radius) / step
+        cap = left if to_goal >= left else ceil(to_goal)
+        jump = (d - thr) / step - _JUMP_EPS
+        m = cap if jump >= cap else ceil(jump)
         s += m if m > 1 else 1
     return at(s * step), s, "max_steps"
