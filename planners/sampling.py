@@ -1,18 +1,29 @@
 """Sampling: uniform in a box, and uniform (by volume) in an ellipsoid or its outer shell.
 
 The ellipsoid is the prolate hyperspheroid of Informed RRT* (Gammell et al. 2014), as
-BDIP-RRT* builds it (paper §3.1.1, SPEC §3): foci ``f1``, ``f2``, ``c = |f2 - f1|``
-(floored at ``c_min``), transverse semi-axis ``k_e c / 2``, conjugate semi-axes
-``sqrt(k_e^2 - 1) c / 2``, and ``x = C L x_ball + (f1 + f2) / 2`` with ``C`` the rotation
-taking ``e1`` onto ``(f2 - f1) / c``.
+BDIP-RRT* builds it (paper §3.1.1; ``docs/planners.md``): foci ``f1``, ``f2``,
+``c = |f2 - f1|`` (floored at ``c_min``), transverse semi-axis ``k_e c / 2``, conjugate
+semi-axes ``sqrt(k_e^2 - 1) c / 2``, and ``x = C L x_ball + (f1 + f2) / 2`` with ``C`` the
+rotation taking ``e1`` onto ``(f2 - f1) / c``.
 
 The *shell* is the paper's probability adjustment: ``x_ball`` uniform by volume in
-``p <= |x| <= 1`` (``0.5 < p < 1``; SPEC §3 reads the paper's bound as ``p``, not
+``p <= |x| <= 1`` (``0.5 < p < 1``; we read the paper's bound as the radius ``p``, not
 ``p^2``). Its image under the affine map is uniform by volume in the ellipsoid minus the
 concentric inner ellipsoid scaled by ``p``.
 
 Random numbers come from a ``numpy.random.Generator`` in batches (one numpy call per
-``batch`` samples, then plain floats), so samples are reproducible for a seed and cheap.
+batch, then plain floats), so samples are reproducible for a seed and cheap.
+
+Bit-identical on any CPU: every sample is built from the generator's uniform doubles
+with additions, multiplications and comparisons only (each IEEE-rounded, element by
+element, in a fixed order). numpy's vectorised transcendental kernels are avoided:
+numpy picks their implementation by the CPU's features at run time, and they round
+differently (measured: ``x ** (1/3)`` on an array gives other bits with the AVX-512
+kernels than without, and ``BDIPRRTstar`` then found another path for the same seed).
+So in up to ``REJECTION_MAX_DIM`` dimensions shell points are drawn by rejection from
+the cube (acceptance 0.30 in 3-D and 0.34 in 2-D for ``p = 0.75``); above it, by a
+normal direction and the radius ``(p^d + U (1 - p^d))^(1/d)`` taken with the C
+library's ``pow`` one value at a time.
 """
 
 from __future__ import annotations
@@ -26,9 +37,12 @@ __all__ = [
     "BoxSource",
     "Ellipsoid",
     "rotation_to",
+    "squared_norms",
 ]
 
 _BATCH = 256
+#: Largest dimension sampled by rejection from the cube (acceptance 0.21 in 4-D).
+REJECTION_MAX_DIM = 4
 
 
 def rotation_to(u: np.ndarray) -> np.ndarray:
@@ -91,7 +105,8 @@ class Ellipsoid:
         u = [v / c for v in axis] if c > 0.0 else [1.0] + [0.0] * (d - 1)
         c = max(c, c_min)
         a = 0.5 * k_e * c
-        b = 0.5 * math.sqrt(max(k_e * k_e - 1.0, 0.0)) * c
+        # k_e sqrt(1 - 1/k_e^2) = sqrt(k_e^2 - 1), without overflowing for a huge k_e
+        b = 0.5 * k_e * math.sqrt(max((1.0 - 1.0 / k_e) * (1.0 + 1.0 / k_e), 0.0)) * c
         self.dim = d
         axes = [a] + [b] * (d - 1)
         self.axes_list = axes
@@ -140,8 +155,10 @@ class Ellipsoid:
 class BallShellSource:
     """Points uniform by volume in ``p_inner <= |x| <= 1`` of the unit ``dim``-ball.
 
-    ``p_inner = 0`` gives the whole ball. Radius: ``(p^d + U (1 - p^d))^(1/d)``;
-    direction: a normalised standard normal vector.
+    ``p_inner = 0`` gives the whole ball. Up to :data:`REJECTION_MAX_DIM` dimensions:
+    uniform points of the cube ``[-1, 1]^dim`` kept when ``p_inner^2 <= |x|^2 <= 1``;
+    above: a normalised standard normal direction and the radius
+    ``(p^d + U (1 - p^d))^(1/d)``.
     """
 
     def __init__(self, rng: np.random.Generator, dim: int, p_inner: float, batch: int = _BATCH):
@@ -155,17 +172,33 @@ class BallShellSource:
 
     def _refill(self) -> None:
         d = self.dim
-        g = self.rng.standard_normal((self.batch, d))
-        g /= np.linalg.norm(g, axis=1, keepdims=True)
-        pd = self.p_inner**d
-        r = (pd + self.rng.random(self.batch) * (1.0 - pd)) ** (1.0 / d)
-        self._buf = (g * r[:, None]).tolist()
+        if d <= REJECTION_MAX_DIM:
+            x = self.rng.random((self.batch, d)) * 2.0 - 1.0
+            r2 = squared_norms(x)
+            keep = (r2 <= 1.0) & (r2 >= self.p_inner * self.p_inner)
+            self._buf = x[keep].tolist()
+        else:
+            g = self.rng.standard_normal((self.batch, d))
+            g /= np.sqrt(squared_norms(g))[:, None]
+            pd = self.p_inner**d
+            inv_d = 1.0 / d
+            u = self.rng.random(self.batch).tolist()
+            r = np.array([math.pow(pd + v * (1.0 - pd), inv_d) for v in u])
+            self._buf = (g * r[:, None]).tolist()
         self._buf.reverse()
 
     def next(self) -> list[float]:
-        if not self._buf:
+        while not self._buf:  # a rejection batch can (very rarely) keep nothing
             self._refill()
         return self._buf.pop()
+
+
+def squared_norms(x: np.ndarray) -> np.ndarray:
+    """Row-wise squared norms summed column by column (the same rounding on any CPU)."""
+    out = x[:, 0] * x[:, 0]
+    for k in range(1, x.shape[1]):
+        out += x[:, k] * x[:, k]
+    return out
 
 
 class BoxSource:

@@ -7,7 +7,12 @@ are only walked when a rewire changes a subtree's cost-to-come (no array structu
 that walk faster in pure Python).
 
 Distances are Euclidean: our planners work in ``RealVectorStateSpace``, whose
-``distance`` is exactly this.
+``distance`` is exactly this. Squared distances are summed column by column with
+element-wise numpy operations (each IEEE-rounded, in a fixed order), not with
+``einsum``, whose summation order is an implementation detail of the numpy build
+(measured: it rounds about a quarter of the squared distances differently from the
+column sum), so every comparison a tree makes rounds the same way on any machine
+(``docs/planners.md``, "Determinism").
 """
 
 from __future__ import annotations
@@ -73,8 +78,14 @@ class Tree:
 
     def sq_dists(self, x) -> np.ndarray:
         """Squared distances from ``x`` to every node, shape ``(n,)``."""
-        d = self.X[: self.n] - x
-        return np.einsum("ij,ij->i", d, d)
+        X = self.X
+        n = self.n
+        d = X[:n, 0] - x[0]
+        out = d * d
+        for k in range(1, self.dim):
+            d = X[:n, k] - x[k]
+            out += d * d
+        return out
 
     def nearest(self, x) -> tuple[int, float]:
         """Index of the node nearest to ``x`` and its distance."""
