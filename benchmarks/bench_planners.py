@@ -1,4 +1,4 @@
-"""The planner figures of issue 3: time, length and effort of every planner on held-back worlds.
+"""Time, length and effort of every planner on held-back worlds; anytime first solutions.
 
 Worlds: ``dense250`` (world seed 6) and the 250-cylinder worlds of seeds 3, 4 and 5 —
 none of them used by ``benchmarks/tune_bdip.py`` (which tunes on seeds 100-111).
@@ -18,6 +18,13 @@ ratios BDIP+greedy / P-RRT*+greedy, the dominance check at BDIP's median time, a
 against InformedRRTstar at 1 s. ``--ablation`` adds the literal readings of Algorithm 1
 and the k_e sweep.
 
+``--anytime`` instead runs our anytime planners (``anytime=true``, and their +greedy
+forms) for ``--anytime-time`` seconds inside the benchmark's timing wrapper and prints,
+per world, the median time to the first solution as the wrapper records it (what the
+database and ``uavbench plan`` report) beside the planner's own, and the number of
+improvements the wrapper saw: the two times agree when every improvement reaches the
+problem definition as it is found.
+
 The machine is shared: wall times are noisy, the check counts are not.
 
 Usage::
@@ -25,6 +32,7 @@ Usage::
     python benchmarks/bench_planners.py            # 4 worlds x 30 seeds
     python benchmarks/bench_planners.py --quick    # 2 worlds x 8 seeds
     python benchmarks/bench_planners.py --ablation --json out.json
+    python benchmarks/bench_planners.py --anytime --seeds 10
 """
 
 from __future__ import annotations
@@ -80,7 +88,7 @@ def _child(task: tuple) -> list[dict]:
     from uavbench.benchmark.collision import ExactChecker
     from uavbench.benchmark.ompl_setup import build_problem, path_points, quiet_ompl
     from uavbench.benchmark.world import default_world, generate_world
-    from uavbench.planners import allocate
+    from uavbench.planners import HasParams, HasStats, allocate
 
     quiet_ompl("none")
     world = default_world("dense250") if world_seed == 6 else generate_world(world_seed)
@@ -90,7 +98,7 @@ def _child(task: tuple) -> list[dict]:
     # calls, lazy imports) that would otherwise fall on whichever planner runs first
     for name in ("BDIPRRTstar+greedy", "PRRTstar+greedy", "RRTConnect"):
         warm = allocate(name, problem.si)
-        if hasattr(warm, "set_param"):
+        if isinstance(warm, HasParams):
             warm.set_param("seed", 10**6 + seed)
         problem.ss.clear()
         problem.ss.setPlanner(warm)
@@ -102,7 +110,7 @@ def _child(task: tuple) -> list[dict]:
     for label, t_lim, params in jobs:
         t_lim = default_time if t_lim is None else t_lim
         planner = allocate(_registry_name(label), problem.si)
-        if hasattr(planner, "set_param"):
+        if isinstance(planner, HasParams):
             planner.set_param("seed", seed)
             for k, v in params.items():
                 planner.set_param(k, v)
@@ -123,7 +131,7 @@ def _child(task: tuple) -> list[dict]:
             pts = path_points(pdef.getSolutionPath(), world.dim)
             valid = verifier.path_valid(pts)
             length = sum(math.dist(a, b) for a, b in zip(pts[:-1], pts[1:], strict=True))
-        st = planner.stats() if hasattr(planner, "stats") else {}
+        st = planner.stats() if isinstance(planner, HasStats) else {}
         first = st.get("first_solution_time", math.nan)
         rows.append(
             {
@@ -146,6 +154,76 @@ def _child(task: tuple) -> list[dict]:
         del planner
     problem.close()
     return rows
+
+
+ANYTIME = ("BDIPRRTstar", "PRRTstar", "BDIPRRTstar+greedy", "PRRTstar+greedy")
+
+
+def _anytime_child(task: tuple) -> list[dict]:
+    """One process: each anytime planner once for one planner seed, in the timing wrapper."""
+    world_name, seed, limit = task
+    from ompl import util as ou
+
+    ou.RNG.setSeed(seed)
+    from ompl import base as ob
+
+    from uavbench.benchmark.instrument import InstrumentedPlanner
+    from uavbench.benchmark.ompl_setup import build_problem, quiet_ompl
+    from uavbench.benchmark.world import default_world
+    from uavbench.planners import allocate
+
+    quiet_ompl("none")
+    world = default_world(world_name)
+    problem = build_problem(world)
+    rows = []
+    for name in ANYTIME:
+        planner = allocate(name, problem.si, {"seed": seed, "anytime": True})
+        wrapped = InstrumentedPlanner(problem.si, planner, problem.checker, world.dim)
+        ss = problem.ss
+        ss.clear()
+        ss.setPlanner(wrapped)
+        ss.setup()
+        wrapped.solve(ob.timedPlannerTerminationCondition(limit))
+        rec = wrapped.record
+        rows.append(
+            {
+                "world": world_name,
+                "planner": name,
+                "wrapper_first": rec.first_solution_time,
+                "planner_first": planner.stats()["first_solution_time"],
+                "events": len(rec.events),
+                "rows": len(planner.progress()),
+                "solve": rec.solve_time,
+            }
+        )
+        ss.clear()
+        del wrapped, planner
+    problem.close()
+    return rows
+
+
+def anytime_report(seeds: int, limit: float, workers: int) -> None:
+    tasks = [(w, s, limit) for w in ("dense250", "dense2d") for s in range(1, 1 + seeds)]
+    rows = []
+    ctx = mp.get_context("spawn")
+    with ProcessPoolExecutor(workers, mp_context=ctx, max_tasks_per_child=1) as ex:
+        for out in ex.map(_anytime_child, tasks):
+            rows.extend(out)
+    print(f"anytime planners, {limit} s limit, {seeds} planner seeds per world")
+    print(
+        f"{'world':9s} {'planner':22s} {'first (wrapper) s':>18s} {'first (planner) s':>18s}"
+        f" {'wrapper/limit':>13s} {'improvements seen':>17s} {'rows':>5s}"
+    )
+    for w in ("dense250", "dense2d"):
+        for name in ANYTIME:
+            rs = [r for r in rows if r["world"] == w and r["planner"] == name]
+            wf = statistics.median(r["wrapper_first"] for r in rs)
+            pf = statistics.median(r["planner_first"] for r in rs)
+            ev = statistics.median(r["events"] for r in rs)
+            nr = statistics.median(r["rows"] for r in rs)
+            print(
+                f"{w:9s} {name:22s} {wf:18.3f} {pf:18.3f} {wf / limit:13.3f} {ev:17.1f} {nr:5.1f}"
+            )
 
 
 def _pool(tasks: list[tuple], workers: int) -> list[dict]:
@@ -283,7 +361,12 @@ def main() -> None:
     ap.add_argument("--ablation", action="store_true")
     ap.add_argument("--json", help="also write every run here")
     ap.add_argument("--report", metavar="JSON", help="only print the report of saved runs")
+    ap.add_argument("--anytime", action="store_true", help="anytime first-solution times")
+    ap.add_argument("--anytime-time", type=float, default=1.0, help="anytime limit, s")
     a = ap.parse_args()
+    if a.anytime:
+        anytime_report(a.seeds, a.anytime_time, a.workers)
+        return
     if a.report:
         with open(a.report, encoding="utf-8") as f:
             rows = json.load(f)

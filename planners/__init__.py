@@ -2,7 +2,9 @@
 
 Everything here talks to the problem only through OMPL's interfaces, so each planner can
 be dropped into any OMPL problem. Allocate a planner by name with :func:`allocate`; the
-contract our Python planners keep is in ``planners/README.md`` and :mod:`.base`.
+contract our Python planners keep is in ``docs/planners.md`` and :mod:`.base`, whose
+protocols (:class:`HasStats`, :class:`HasProgress`, ...) name the optional methods a
+harness may use on any planner.
 
 Importing this package registers our planners (each module registers itself):
 ``PRRTstar``, ``BDIPRRTstar``, ``BiTRRT``, ``BiTRRTclearance`` and the modifier
@@ -10,7 +12,22 @@ Importing this package registers our planners (each module registers itself):
 """
 
 from . import bdiprrtstar, bitrrt, greedy, prrtstar  # noqa: F401  (they register themselves)
-from .base import STAT_KEYS, Param, PythonPlanner
+from .base import (
+    SEED_MAX,
+    STAT_KEYS,
+    TIME_STAT_KEYS,
+    HasLastError,
+    HasParams,
+    HasParamsRecord,
+    HasProgress,
+    HasRawPoints,
+    HasSolutionPoints,
+    HasStats,
+    HasTrees,
+    Param,
+    PythonPlanner,
+    params_table,
+)
 from .bdiprrtstar import BDIPRRTstar
 from .bitrrt import BiTRRT, TransitionTest
 from .greedy import GreedyPlanner, greedy_shortcut, planner_data_trees
@@ -29,10 +46,20 @@ from .registry import (
 
 __all__ = [
     "BUILTIN_PLANNERS",
+    "SEED_MAX",
     "STAT_KEYS",
+    "TIME_STAT_KEYS",
     "BDIPRRTstar",
     "BiTRRT",
     "GreedyPlanner",
+    "HasLastError",
+    "HasParams",
+    "HasParamsRecord",
+    "HasProgress",
+    "HasRawPoints",
+    "HasSolutionPoints",
+    "HasStats",
+    "HasTrees",
     "PRRTstar",
     "Param",
     "PlannerEntry",
@@ -43,6 +70,7 @@ __all__ = [
     "apply_params",
     "greedy_shortcut",
     "known_planners",
+    "params_table",
     "planner_data_trees",
     "register",
     "register_suffix",

@@ -1,7 +1,8 @@
 """BDIP-RRT*: bidirectional dynamic informed P-RRT* (Zhu et al., Actuators 2025, §3.1, Alg. 1).
 
 Two trees, ``T_a`` rooted at the start and ``T_b`` rooted at the goal (a state sampled
-from the goal region), never swapped. One iteration (SPEC §3):
+from the goal region), never swapped. One iteration (our reading of Algorithm 1, recorded
+with its measurements in ``docs/planners.md``):
 
 1. **Sample** ``x_rand`` from an ellipsoid (:class:`.sampling.Ellipsoid`): foci
    ``(start, goal)`` until both trees have an inserted node, afterwards the parents of the
@@ -26,20 +27,22 @@ from the goal region), never swapped. One iteration (SPEC §3):
 5. **T_b step** (only if ``T_a`` inserted): a sample from the *static* ellipse
    ``(start, goal)`` (line 20; ``tree_b_ellipse="dynamic"`` uses the dynamic one), RGD,
    and the RRT* extend from ``T_b``'s node nearest to that sample, then the connection
-   test of ``x_new_b`` against ``T_a``. Algorithm 1 line 19 as written (and SPEC §3)
-   steers from ``T_b``'s node nearest to ``x_new`` instead (``tree_b_nearest="x_new"``);
+   test of ``x_new_b`` against ``T_a``. Algorithm 1 line 19 as written steers from
+   ``T_b``'s node nearest to ``x_new`` instead (``tree_b_nearest="x_new"``);
    measured on the tuning worlds (seeds 100-111, 20 planner seeds each, 2 s) it solved
    97 % of runs against 100 %, at 3x the effort (median 2862 against 1169 checks): when
    the trees' fronts face each other across a wall of cylinders, every ``T_b`` step starts
    at the wall and ``T_a`` piles up nodes on the other side (on dense250 only 60-65 % of
    runs connected within 2 s). It gives 1.6 % shorter greedy paths when it does connect.
    So the default is the node nearest to ``T_b``'s own sample (plain RRT*), a decision
-   of ours recorded here and in ``planners/README.md``.
+   of ours recorded here and in ``docs/planners.md``.
 
 The path is ``root_a ... x_a`` followed by ``x_b ... root_b``. The planner returns at the
 first connection (a fast first-solution planner). With ``anytime`` it keeps growing both
 trees until the termination condition, collecting connections, and returns the
-cheapest (cost-to-come through both trees, re-evaluated as rewiring lowers them).
+cheapest (cost-to-come through both trees, re-evaluated every iteration as rewiring
+lowers them). Each cheaper path is added to the problem definition in the iteration
+that finds it, so a wrapper watching the problem definition sees it at once.
 
 The greedy shortcut of Algorithm 1 line 30 is the separate post-processor
 (:mod:`.greedy`): ``BDIPRRTstar+greedy``.
@@ -54,8 +57,8 @@ from ompl import base as ob
 
 from .base import Param
 from .registry import register
-from .sampling import BallShellSource, Ellipsoid
-from .star import STAR_PARAMS, StarPlanner, polyline_length
+from .sampling import BallShellSource, Ellipsoid, squared_norms
+from .star import MAX_RANGE_M, STAR_PARAMS, StarPlanner, polyline_length
 from .tree import Tree
 
 __all__ = ["BDIPRRTstar"]
@@ -82,7 +85,10 @@ class BDIPRRTstar(StarPlanner):
             1.3,
             low=1.0,
             low_open=True,
-            description="ellipsoid transverse diameter / focal distance (SPEC §3 default 1.3)",
+            description=(
+                "ellipsoid transverse diameter / focal distance (paper: set by the map;"
+                " our default 1.3)"
+            ),
         ),
         Param(
             "shell_p",
@@ -92,7 +98,7 @@ class BDIPRRTstar(StarPlanner):
             high=0.999,
             description=(
                 "inner radius p of the sampling shell p <= norm(x_ball) <= 1 (paper: 0.5 < p < 1;"
-                " SPEC §3 default 0.75; 0 samples the whole ellipsoid, for ablations)"
+                " our default 0.75; 0 samples the whole ellipsoid, for ablations)"
             ),
         ),
         Param(
@@ -101,7 +107,8 @@ class BDIPRRTstar(StarPlanner):
             0.0,
             low=0.0,
             unit="m",
-            description="floor of the ellipse's focal distance c; 0 means the range (SPEC §3)",
+            high=MAX_RANGE_M,
+            description="floor of the ellipse's focal distance c; 0 means the range",
         ),
         Param(
             "dynamic",
@@ -115,7 +122,7 @@ class BDIPRRTstar(StarPlanner):
             "other_tree",
             choices=("other_tree", "goal"),
             description=(
-                "RGD attractor: the other tree's newest node (SPEC §3 default) or the literal"
+                "RGD attractor: the other tree's newest node (our default) or the literal"
                 " reading (T_a toward the goal, T_b toward the start)"
             ),
         ),
@@ -135,7 +142,10 @@ class BDIPRRTstar(StarPlanner):
             0.0,
             low=0.0,
             unit="m",
-            description="connection threshold d_conn; 0 means the steering range (SPEC §3)",
+            allow_inf=True,
+            description=(
+                "connection threshold d_conn; 0 means the steering range, inf any distance"
+            ),
         ),
         Param(
             "tree_b_ellipse",
@@ -194,12 +204,23 @@ class BDIPRRTstar(StarPlanner):
         return True
 
     def _best_connection(self) -> tuple[int, int, float]:
+        """The cheapest connection ``(i in T_a, j in T_b, cost)`` (first one on ties)."""
         ta, tb = self._ta, self._tb
         pairs = np.array(self._connections, dtype=np.int64)
         ia, ib = pairs[:, 0], pairs[:, 1]
-        cost = ta.cost[ia] + np.linalg.norm(ta.X[ia] - tb.X[ib], axis=1) + tb.cost[ib]
+        gap = np.sqrt(squared_norms(ta.X[ia] - tb.X[ib]))
+        cost = ta.cost[ia] + gap + tb.cost[ib]
         k = int(np.argmin(cost))
         return int(ia[k]), int(ib[k]), float(cost[k])
+
+    def _connection_path(self, ia: int, ib: int) -> np.ndarray:
+        """``root_a ... T_a[ia]`` followed by ``T_b[ib] ... root_b``, ``(n, dim)``."""
+        return np.vstack([self.path_points(self._ta, ia), self.path_points(self._tb, ib)[::-1]])
+
+    def _publish_best(self) -> bool:
+        """Record the cheapest connection and add its path at once if it improves."""
+        ia, ib, cost = self._best_connection()
+        return self._improve(cost, lambda: self._connection_path(ia, ib))
 
     # ------------------------------------------------------------------ solve
 
@@ -215,8 +236,7 @@ class BDIPRRTstar(StarPlanner):
         self._ta, self._tb = ta, tb
         self._connections = []
         if self.goal_satisfied(start):
-            self._record_cost(0.0)
-            self._add_solution(np.array([start]))
+            self._improve(0.0, lambda: np.array([start]))
             return ob.PlannerStatus.EXACT_SOLUTION
         eta = self._eta
         self._d_conn = self.param("connect_distance") or eta
@@ -236,7 +256,7 @@ class BDIPRRTstar(StarPlanner):
         while not ptc():
             eff.iterations += 1
             if anytime and self._connections:  # rewiring may have lowered a connection's cost
-                self._record_cost(self._best_connection()[2])
+                self._publish_best()
             # 1. the sampling ellipsoid: dynamic once both trees have an inserted node
             if dynamic and ta.newest >= 0 and tb.newest >= 0:
                 key = (int(ta.parent[ta.newest]), int(tb.parent[tb.newest]))
@@ -288,14 +308,13 @@ class BDIPRRTstar(StarPlanner):
                 break
         if not self._connections:
             return ob.PlannerStatus.TIMEOUT
-        ia, ib, _ = self._best_connection()
-        pts = np.vstack([self.path_points(ta, ia), self.path_points(tb, ib)[::-1]])
-        self._add_solution(pts)
+        # the last iteration's rewiring may have lowered the best cost once more
+        self._publish_best()
         return ob.PlannerStatus.EXACT_SOLUTION
 
     def _connected(self, anytime: bool) -> bool:
-        """Record progress after a new connection; True if the solve should stop."""
-        self._record_cost(self._best_connection()[2])
+        """Publish the best path after a new connection; True if the solve should stop."""
+        self._publish_best()
         return not anytime
 
     # ------------------------------------------------------------------ results
@@ -321,5 +340,5 @@ class BDIPRRTstar(StarPlanner):
 register(
     "BDIPRRTstar",
     BDIPRRTstar,
-    description="BDIP-RRT*: bidirectional dynamic informed P-RRT* (Python, paper §3.1, SPEC §3)",
+    description="BDIP-RRT*: bidirectional dynamic informed P-RRT* (Python, paper §3.1)",
 )

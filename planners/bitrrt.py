@@ -1,4 +1,4 @@
-"""Bi-TRRT: bidirectional transition-based RRT (Devaurs, Siméon & Cortés 2013; SPEC §4).
+"""Bi-TRRT: bidirectional transition-based RRT (Devaurs, Siméon & Cortés 2013).
 
 The ompl 2.0.1 wheel compiles OMPL's ``BiTRRT`` but does not bind it, so this is a Python
 planner following OMPL's implementation (``BiTRRT.cpp``) and its parameter names and
@@ -36,6 +36,10 @@ gives a factor like ``exp(990)``: the temperature collapses to 0 and the planner
 (measured: 15 % of dense250 runs unsolved after 2 s). Here the range includes the
 candidate's cost, so ``dCost <= costRange`` and one success cools by at most ``exp(10)``.
 With ``path_length`` every state costs the same and both rules are inert.
+
+Nothing here reads a clock: the temperature changes only with transition successes and
+failures, so a run is a function of the seed and of the number of iterations the
+termination condition allows (``docs/planners.md``, "Determinism").
 """
 
 from __future__ import annotations
@@ -169,13 +173,22 @@ class BiTRRT(PythonPlanner):
             float,
             0.1,
             low=0.0,
-            description="allowed ratio of non-frontier to frontier nodes (OMPL)",
+            allow_inf=True,
+            description=(
+                "allowed ratio of non-frontier to frontier nodes (OMPL); inf: no filtering"
+            ),
         ),
         Param(
             "cost_threshold",
             float,
             math.inf,
-            description="motions whose cost is not below this are refused (OMPL: infinity)",
+            low=0.0,
+            low_open=True,
+            allow_inf=True,
+            description=(
+                "motions whose cost is not below this are refused (OMPL: inf; costs are >= 0,"
+                " so a threshold <= 0 would refuse every motion)"
+            ),
         ),
         Param(
             "cost",
@@ -337,8 +350,7 @@ class BiTRRT(PythonPlanner):
             tree, other = other, tree
         if solution is None:
             return ob.PlannerStatus.TIMEOUT
-        self._record_cost(polyline_length(solution))
-        self._add_solution(solution)
+        self._improve(polyline_length(solution), lambda: solution)
         return ob.PlannerStatus.EXACT_SOLUTION
 
     # ------------------------------------------------------------------ results
@@ -365,9 +377,9 @@ class BiTRRT(PythonPlanner):
         return [] if self._trees is None else [t.arrays() for t in self._trees]
 
 
-register("BiTRRT", BiTRRT, description="Bi-TRRT after OMPL's (Python), path-length cost (SPEC §4)")
+register("BiTRRT", BiTRRT, description="Bi-TRRT after OMPL's (Python), path-length cost")
 register(
     "BiTRRTclearance",
     lambda si: BiTRRT(si, "BiTRRTclearance", cost="clearance"),
-    description="Bi-TRRT (Python) in the clearance cost space 1/clearance (SPEC §4)",
+    description="Bi-TRRT (Python) in the clearance cost space 1/clearance",
 )

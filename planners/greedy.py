@@ -1,4 +1,4 @@
-"""The greedy shortcut (paper §3.1.2, SPEC §3) and the ``X+greedy`` planner wrapper.
+"""The greedy shortcut (paper §3.1.2) and the ``X+greedy`` planner wrapper.
 
 :func:`greedy_shortcut`: from the current anchor ``i`` (starting at the first point),
 connect to the farthest later point ``j`` whose straight segment is collision-free, drop
@@ -15,8 +15,8 @@ changes the effort, never the result.
 
 :class:`GreedyPlanner` is itself an ``ompl.base.Planner`` (``X+greedy`` in the registry):
 it runs the inner planner ``X`` (a C++ built-in or one of ours) on the same problem
-definition, shortcuts the path it found with exact ``si.checkMotion``, and replaces the
-problem definition's solution by the shortened path. The greedy time is inside the
+definition, shortcuts the path it found with exact ``si.checkMotion``, and makes the
+shortened path the problem definition's best solution. The greedy time is inside the
 solve time, as the paper measures it.
 """
 
@@ -29,7 +29,16 @@ from typing import Any
 import numpy as np
 from ompl import base as ob
 
-from .base import Param, PythonPlanner
+from .base import (
+    IMPROVEMENT_EPS_M,
+    HasLastError,
+    HasParams,
+    HasParamsRecord,
+    HasStats,
+    HasTrees,
+    Param,
+    PythonPlanner,
+)
 from .registry import PlannerEntry, register_suffix
 from .star import polyline_length
 
@@ -158,7 +167,7 @@ def planner_data_trees(planner: ob.Planner) -> list[tuple[np.ndarray, np.ndarray
 
 
 class GreedyPlanner(PythonPlanner):
-    """``X+greedy``: planner ``X`` followed by the greedy shortcut (SPEC §3).
+    """``X+greedy``: planner ``X`` followed by the greedy shortcut (paper §3.1.2).
 
     Parameters
     ----------
@@ -169,7 +178,18 @@ class GreedyPlanner(PythonPlanner):
         The wrapper's name, e.g. ``"RRTConnect+greedy"``.
 
     Parameters it does not declare itself (``greedy_probe_spacing``) are forwarded to the
-    inner planner (``seed`` to both).
+    inner planner (``seed`` to both; the wrapper draws no seed of its own).
+
+    Progress and first solution: the inner planner runs under a termination condition
+    that also watches the problem definition once per inner iteration, like the timing
+    wrapper of a benchmark does. Every exact solution the inner planner makes visible
+    there while it runs (an anytime planner of ours adds each improvement at once)
+    becomes a progress row at the moment it appears; then the shortened path is one more
+    row when it is shorter. ``first_solution_time`` / ``first_solution_length`` are the
+    first row: for an anytime inner its first solution, for an inner that returns at its
+    first solution the shortened path (the inner's path is shortcut before anyone could
+    see it, so the shortcut's time is part of the time to the first solution, as the
+    paper measures it).
     """
 
     NAME = "greedy"
@@ -196,13 +216,18 @@ class GreedyPlanner(PythonPlanner):
 
     # ------------------------------------------------------------------ parameters
 
+    def _reseed(self, seed: int | None) -> None:
+        # the wrapper draws no random numbers: drawing a seed here would consume an OMPL
+        # RNG (shifting every later planner's seed) and record a seed nothing used
+        self._seed_used = seed
+
     def set_param(self, name: str, value: Any) -> None:
         if name == "greedy_probe_spacing":
             super().set_param(name, value)
             return
         if name == "seed":
             super().set_param(name, value)
-            if hasattr(self.inner, "set_param"):
+            if isinstance(self.inner, HasParams):
                 self.inner.set_param(name, value)
             else:  # a C++ planner draws from OMPL's RNG, seeded per process
                 self._inner_params["seed"] = str(value)
@@ -213,18 +238,15 @@ class GreedyPlanner(PythonPlanner):
         self._inner_params[name] = str(value)
 
     def params_record(self) -> dict[str, str]:
-        own = super().params_record()
-        inner = (
-            self.inner.params_record()
-            if hasattr(self.inner, "params_record")
-            else dict(self._inner_params)
-        )
-        if not hasattr(self.inner, "params_record"):
-            own.pop("seed", None)
-            if "seed" in inner:
-                own["seed"] = inner.pop("seed")
-        inner.update(own)
-        return inner
+        """The inner planner's parameters (its seed in effect) and the wrapper's own."""
+        if isinstance(self.inner, HasParamsRecord):
+            out = dict(self.inner.params_record())
+        else:
+            out = dict(self._inner_params)
+        for n, v in self._values.items():
+            if n != "seed":
+                out[n] = self._decl[n].format(v)
+        return out
 
     # ------------------------------------------------------------------ OMPL interface
 
@@ -246,17 +268,36 @@ class GreedyPlanner(PythonPlanner):
         self._inner_stats = {}
         self._greedy = {}
 
+    def _watching(
+        self, ptc: ob.PlannerTerminationCondition, pdef: ob.ProblemDefinition
+    ) -> ob.PlannerTerminationCondition:
+        """``ptc``, also recording each exact solution that appears in ``pdef`` (a row)."""
+        seen = [pdef.getSolutionCount()]
+
+        def watch() -> bool:
+            n = pdef.getSolutionCount()
+            if n != seen[0]:
+                seen[0] = n
+                if pdef.hasExactSolution():
+                    self._record_cost(float(pdef.getSolutionPath().length()))
+            return bool(ptc())
+
+        return ob.PlannerTerminationCondition(watch)
+
     def _solve(self, ptc: ob.PlannerTerminationCondition):
         self._sync_inner()
         pdef = self.getProblemDefinition()
         pdef.clearSolutionPaths()
-        st = self.inner.solve(ptc)
+        st = self.inner.solve(self._watching(ptc, pdef))
         t_inner = self._elapsed()
-        if hasattr(self.inner, "last_error") and self.inner.last_error:
-            self.last_error = self.inner.last_error
-        if hasattr(self.inner, "stats"):
-            self._inner_stats = dict(self.inner.stats())
         kind = st.getStatus()
+        inner_error = self.inner.last_error if isinstance(self.inner, HasLastError) else None
+        if inner_error:
+            self.last_error = f"{self.inner.getName()}: {inner_error}"
+        elif kind == ob.PlannerStatus.CRASH:
+            self.last_error = f"{self.inner.getName()} returned CRASH without an error text"
+        if isinstance(self.inner, HasStats):
+            self._inner_stats = dict(self.inner.stats())
         if not pdef.hasSolution():
             return kind
         approximate = bool(pdef.hasApproximateSolution())
@@ -265,17 +306,22 @@ class GreedyPlanner(PythonPlanner):
         dim = self.getSpaceInformation().getStateDimension()
         raw = np.array([[s[i] for i in range(dim)] for s in path.getStates()], dtype=float)
         self._raw = raw
-        if hasattr(self.inner, "progress"):
-            rows = self.inner.progress()
-        else:  # a C++ planner: one row when it returned
-            rows = [(t_inner, polyline_length(raw))]
-        self._progress.extend((float(t), float(c)) for t, c in rows)
         valid, motion, _ = self._bind()
         s0 = self._effort.state_checks
         g0 = self._effort.segment_checks
         keep = greedy_shortcut(raw, motion, valid, self.param("greedy_probe_spacing"))
         short = raw[keep]
+        length = polyline_length(short)
+        # the shortened path must be the problem definition's best: it orders exact
+        # solutions by length, so it is simply added when shorter than every other;
+        # otherwise (no shortcut, rounding, or an approximate solution, ordered by its
+        # distance to the goal) it replaces them
+        if approximate or not length < float(path.length()) - IMPROVEMENT_EPS_M:
+            pdef.clearSolutionPaths()
+        self._add_solution(short, approximate=approximate, diff=diff)
         t_done = self._elapsed()
+        if not approximate:
+            self._record_cost(length)
         self._greedy = {
             "greedy_time": t_done - t_inner,
             "greedy_state_checks": self._effort.state_checks - s0,
@@ -283,13 +329,6 @@ class GreedyPlanner(PythonPlanner):
             "raw_length": polyline_length(raw),
             "inner_time": t_inner,
         }
-        pdef.clearSolutionPaths()
-        self._add_solution(short, approximate=approximate, diff=diff)
-        length = polyline_length(short)
-        self._first_time = t_done
-        self._first_length = length
-        if not self._progress or length < self._progress[-1][1]:
-            self._progress.append((t_done, length))
         return kind
 
     # ------------------------------------------------------------------ results
@@ -298,7 +337,9 @@ class GreedyPlanner(PythonPlanner):
         """The inner planner's stats (NaN where a C++ planner cannot tell) plus the greedy's.
 
         ``state_checks`` / ``segment_checks`` include the greedy's; ``first_solution_time``
-        is when the shortened path was ready; ``raw_first_solution_time`` the inner's.
+        and ``first_solution_length`` are the first progress row (see the class
+        docstring); ``raw_first_solution_time`` / ``raw_first_solution_length`` the
+        inner planner's own first solution.
         """
         own = super().stats()
         g = dict(self._greedy)
@@ -337,7 +378,7 @@ class GreedyPlanner(PythonPlanner):
         }
 
     def trees(self) -> list[tuple[np.ndarray, np.ndarray]]:
-        if hasattr(self.inner, "trees"):
+        if isinstance(self.inner, HasTrees):
             return self.inner.trees()
         return planner_data_trees(self.inner)
 

@@ -1,17 +1,18 @@
-"""P-RRT*: RRT* with Randomized Gradient Descent sampling (Qureshi & Ayaz 2016; SPEC §2).
+"""P-RRT*: RRT* with Randomized Gradient Descent sampling (Qureshi & Ayaz 2016).
 
 Each iteration draws a uniform sample in the bounds (the goal itself with probability
 ``goal_bias``), moves it toward the goal by RGD (:mod:`.rgd`), rejects it if it is in
 collision (paper §4: samples closer than the inflation are excluded), then extends the
 single start-rooted tree by the RRT* step (:mod:`.star`).
 
-Decisions where the sources are silent (see also SPEC §2):
+Decisions where the sources are silent (recorded in ``docs/planners.md``):
 
 - Stops at the first node inside the goal region, as the paper measures it; with
   ``anytime`` it keeps optimising until the termination condition and returns the best
-  goal node. Progress rows are written at every improvement.
-- No goal bias by default: neither SPEC §2 nor P-RRT* (whose RGD already pulls every
-  sample toward the goal) has one; ``goal_bias`` (OMPL RRTstar's is 0.05) is an option.
+  goal node. Every improvement is a progress row and is added to the problem
+  definition in the iteration that finds it (a watching wrapper sees it at once).
+- No goal bias by default: P-RRT*'s RGD already pulls every sample toward the goal;
+  ``goal_bias`` (OMPL RRTstar's is 0.05) is an option.
 - On timeout without an exact solution, the node nearest to the goal gives an
   approximate solution (as OMPL's RRTstar does); the status is then
   ``APPROXIMATE_SOLUTION``.
@@ -45,7 +46,7 @@ class PRRTstar(StarPlanner):
             0.0,
             low=0.0,
             high=1.0,
-            description="probability of sampling the goal (SPEC §2: none; OMPL RRTstar: 0.05)",
+            description="probability of sampling the goal (ours: none; OMPL RRTstar: 0.05)",
         ),
         Param(
             "anytime",
@@ -73,9 +74,7 @@ class PRRTstar(StarPlanner):
         self._tree = tree
         eff = self._effort
         if self.goal_satisfied(start):
-            pts = np.array([start])
-            self._record_cost(0.0)
-            self._add_solution(pts)
+            self._improve(0.0, lambda: np.array([start]))
             return ob.PlannerStatus.EXACT_SOLUTION
         box = BoxSource(self.rng, self.low, self.high)
         goal_bias = self.param("goal_bias")
@@ -97,25 +96,28 @@ class PRRTstar(StarPlanner):
                 goal_nodes.append(new)
                 if not anytime:
                     best = new
-                    self._record_cost(float(tree.cost[new]))
+                    self._improve(float(tree.cost[new]), lambda i=new: self.path_points(tree, i))
                     break
-            if goal_nodes:
-                costs = tree.cost[goal_nodes]
-                k = int(np.argmin(costs))
-                best = goal_nodes[k]
-                self._record_cost(float(costs[k]))
+            if goal_nodes:  # rewiring may have lowered a goal node's cost
+                best = self._publish_best(tree, goal_nodes)
         if best >= 0:
-            pts = self.path_points(tree, best)
-            self._add_solution(pts)
+            if anytime:  # the last iteration's rewiring may have lowered it once more
+                self._publish_best(tree, goal_nodes)
             return ob.PlannerStatus.EXACT_SOLUTION
         # approximate solution: the node closest to the goal (as OMPL's RRTstar)
-        d = np.linalg.norm(tree.X[: tree.n] - np.asarray(goal), axis=1)
-        i = int(np.argmin(d))
+        i = int(np.argmin(tree.sq_dists(goal)))
         if i > 0:
             pts = self.path_points(tree, i)
             self._add_solution(pts, approximate=True, diff=self.goal_distance(pts[-1]))
             return ob.PlannerStatus.APPROXIMATE_SOLUTION
         return ob.PlannerStatus.TIMEOUT
+
+    def _publish_best(self, tree: Tree, goal_nodes: list[int]) -> int:
+        """The cheapest goal node (first on ties); its path is added at once if it improves."""
+        costs = tree.cost[goal_nodes]
+        best = goal_nodes[int(np.argmin(costs))]
+        self._improve(float(tree.cost[best]), lambda: self.path_points(tree, best))
+        return best
 
     def _stats(self) -> dict[str, int | float]:
         tree = self._tree
@@ -134,4 +136,4 @@ class PRRTstar(StarPlanner):
         return [] if self._tree is None else [self._tree.arrays()]
 
 
-register("PRRTstar", PRRTstar, description="P-RRT*: RRT* with RGD sampling (Python, SPEC §2)")
+register("PRRTstar", PRRTstar, description="P-RRT*: RRT* with RGD sampling (Python)")

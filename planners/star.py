@@ -6,8 +6,8 @@ cost-to-come plus edge length), ChooseBestParent (the first of the sorted list w
 collision-free edge), Insert, Rewire (a near node is re-parented to the new node when
 that lowers its cost-to-come and the edge is collision-free).
 
-Near radius (SPEC §2): ``min(gamma (log n / n)^(1/d), 2 range)`` with ``n`` the tree size
-plus one and OMPL RRTstar's ``gamma = rewire_factor (2 (1 + 1/d))^(1/d)
+Near radius (``docs/planners.md``): ``min(gamma (log n / n)^(1/d), 2 range)`` with ``n``
+the tree size plus one and OMPL RRTstar's ``gamma = rewire_factor (2 (1 + 1/d))^(1/d)
 (mu(X) / zeta_d)^(1/d)`` (``mu`` the space measure, ``zeta_d`` the unit-ball volume).
 """
 
@@ -27,6 +27,9 @@ __all__ = ["STAR_PARAMS", "StarPlanner", "polyline_length", "steer"]
 #: Relative slack (m) below which a rewire is not considered an improvement.
 _REWIRE_EPS_M = 1e-9
 
+#: Largest steering step (m), OMPL's upper end for the ``range`` of its RRT planners.
+MAX_RANGE_M = 10000.0
+
 STAR_PARAMS = (
     Param(
         "range",
@@ -34,8 +37,9 @@ STAR_PARAMS = (
         3.0,
         low=0.0,
         low_open=True,
+        high=MAX_RANGE_M,
         unit="m",
-        description="steering step eta (paper §4: 3 m)",
+        description="steering step eta (paper §4: 3 m; OMPL's upper end 10000 m)",
     ),
     Param(
         "rgd_step",
@@ -44,14 +48,14 @@ STAR_PARAMS = (
         low=0.0,
         low_open=True,
         unit="m",
-        description="RGD step lambda (SPEC §2)",
+        description="RGD step lambda (our default, docs/planners.md)",
     ),
     Param(
         "rgd_max_steps",
         int,
         20,
         low=0,
-        description="RGD iterations k (SPEC §2); 0 disables RGD",
+        description="RGD iterations k (our default); 0 disables RGD",
     ),
     Param(
         "rgd_d_obs",
@@ -59,7 +63,7 @@ STAR_PARAMS = (
         0.5,
         low=0.0,
         unit="m",
-        description="RGD stops when the clearance is at most d_obs* (SPEC §2)",
+        description="RGD stops when the clearance is at most d_obs* (our default)",
     ),
     Param(
         "rgd_k_rep",
@@ -67,7 +71,7 @@ STAR_PARAMS = (
         0.0,
         low=0.0,
         unit="m^3",
-        description="RGD repulsion gain k_rep; 0 = no repulsion (SPEC §2 default)",
+        description="RGD repulsion gain k_rep; 0 = no repulsion (our default)",
     ),
     Param(
         "rgd_d0",
@@ -145,7 +149,7 @@ class StarPlanner(PythonPlanner):
         return True
 
     def near_radius(self, n: int) -> float:
-        """RRT* ball radius for a tree of ``n`` nodes (SPEC §2)."""
+        """RRT* ball radius for a tree of ``n`` nodes (module docstring)."""
         card = n + 1
         r = self._gamma * (math.log(card) / card) ** (1.0 / self.dim)
         return min(r, 2.0 * self._eta)
@@ -265,7 +269,10 @@ class StarPlanner(PythonPlanner):
 
 
 def polyline_length(points: np.ndarray) -> float:
-    """Length of a polyline ``(n, dim)``, metres."""
-    if len(points) < 2:
-        return 0.0
-    return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+    """Length of a polyline ``(n, dim)``, metres.
+
+    Summed with ``math.fsum`` over ``math.dist`` (correctly rounded, in software): the
+    same on any CPU, unlike numpy's reductions (``docs/planners.md``, "Determinism").
+    """
+    pts = np.asarray(points, dtype=float).tolist()
+    return math.fsum(math.dist(a, b) for a, b in zip(pts[:-1], pts[1:], strict=True))

@@ -23,9 +23,6 @@ OMPL_TEST_SEED = 20250211
 ou.RNG.setSeed(OMPL_TEST_SEED)
 quiet_ompl("error")
 
-#: Our Python planners that stop at their first solution (bit-reproducible for a seed).
-FIRST_SOLUTION_PLANNERS = ("PRRTstar", "BDIPRRTstar", "BiTRRT", "BiTRRTclearance")
-
 
 @pytest.fixture(scope="session")
 def world3d() -> CylinderWorld:
@@ -63,12 +60,22 @@ def first_solution_ptc(pdef, seconds: float):
     )
 
 
-def solve_once(problem, planner, seconds: float, *, first: bool = True) -> dict:
+def budget_ptc(checker, checks: int):
+    """Stop when ``checker`` has counted ``checks`` state + segment checks (effort, not time)."""
+    return ob.PlannerTerminationCondition(
+        lambda: checker.state_checks + checker.segment_checks >= checks
+    )
+
+
+def solve_once(
+    problem, planner, seconds: float, *, first: bool = True, checks: int | None = None
+) -> dict:
     """Solve ``problem`` with ``planner``; return status, time, path points and the planner.
 
     With ``first`` the objective's cost threshold is infinite (OMPL's anytime planners
     then return at their first solution) and the termination condition also stops at
-    the first exact solution in the problem definition.
+    the first exact solution in the problem definition. With ``checks`` the run also
+    ends after that many collision checks (``seconds`` is then only a hang guard).
     """
     ss = problem.ss
     pdef = ss.getProblemDefinition()
@@ -80,6 +87,9 @@ def solve_once(problem, planner, seconds: float, *, first: bool = True) -> dict:
     ptc = (
         first_solution_ptc(pdef, seconds) if first else ob.timedPlannerTerminationCondition(seconds)
     )
+    if checks is not None:
+        problem.checker.reset_counters()
+        ptc = ob.plannerOrTerminationCondition(ptc, budget_ptc(problem.checker, checks))
     t0 = time.perf_counter()
     status = planner.solve(ptc)
     elapsed = time.perf_counter() - t0
@@ -105,4 +115,5 @@ def helpers():
         solve_once=solve_once,
         walled_world=walled_world,
         first_solution_ptc=first_solution_ptc,
+        budget_ptc=budget_ptc,
     )

@@ -1,27 +1,29 @@
-"""The contract suite every registered planner passes (built-ins and ours; STYLE "Tests").
+"""The contract suite every registered planner passes (built-ins and ours).
 
-- >= 95 % of seeded runs solve within 2 s on dense250 (3-D) and dense2d, every path
-  exactly collision-free as judged by the independent python-fcl checker;
-- a 0.2 s time limit is honoured to within 0.1 s;
+- >= 95 % of seeded runs solve within a budget of collision checks (effort, not wall
+  time: about 2.5 times the most any planner needed in 20 seeded runs) on dense250
+  (3-D) and dense2d, every path exactly collision-free as judged by the independent
+  python-fcl checker;
+- a 0.2 s time limit is honoured to within 0.1 s (time is what that test is about);
 - a walled-in goal gives no exact solution and no exception;
-- our first-solution planners give the same path for the same seed, in fresh processes.
+- clearing forgets a run without reseeding the planner.
+
+Same seed, same run in fresh processes (also under a budget, load, and another CPU's
+numpy kernels): ``test_determinism.py``.
 """
 
 from __future__ import annotations
 
-import json
 import math
-import subprocess
-import sys
 
 import pytest
 
 from uavbench.benchmark.collision import FCLChecker
-from uavbench.planners import allocate, known_planners, resolve
+from uavbench.planners import HasLastError, HasParams, allocate, known_planners, resolve
 
-#: Our Python planners that stop at their first solution (bit-reproducible for a seed).
+#: Our Python planners that stop at their first solution.
 FIRST_SOLUTION_PLANNERS = ("PRRTstar", "BDIPRRTstar", "BiTRRT", "BiTRRTclearance")
-#: Every registered name plus the greedy variants the product names (issue 3).
+#: Every registered name plus the greedy variants the product names.
 PLANNERS = tuple(known_planners()) + (
     "PRRTstar+greedy",
     "BDIPRRTstar+greedy",
@@ -30,11 +32,15 @@ PLANNERS = tuple(known_planners()) + (
 )
 RUNS = 20  # 19 of 20 = 95 %
 MIN_SOLVED = 19
+#: Collision checks a run may use (measured: at most 7,800 for any planner, world, seed).
+SOLVE_BUDGET_CHECKS = 20_000
+#: Hang guard only (s); the budget ends every run long before.
+HANG_GUARD_S = 60.0
 
 
 def _allocate(name, si, seed):
     planner = allocate(name, si)
-    if hasattr(planner, "set_param"):
+    if isinstance(planner, HasParams):
         planner.set_param("seed", seed)
     return planner
 
@@ -59,7 +65,8 @@ def test_solves_and_paths_are_exactly_free(name, world_name, request, helpers):
     fcl = FCLChecker(world)
     solved = 0
     for k in range(RUNS):
-        res = helpers.solve_once(problem, _allocate(name, problem.si, 1000 + k), 2.0)
+        planner = _allocate(name, problem.si, 1000 + k)
+        res = helpers.solve_once(problem, planner, HANG_GUARD_S, checks=SOLVE_BUDGET_CHECKS)
         if not res["exact"]:
             continue
         pts = res["points"]
@@ -68,7 +75,7 @@ def test_solves_and_paths_are_exactly_free(name, world_name, request, helpers):
         assert fcl.path_valid(pts), f"{name} run {k}: path collides (fcl)"
         solved += 1
     problem.close()
-    assert solved >= MIN_SOLVED, f"{name}: solved {solved}/{RUNS} within 2 s"
+    assert solved >= MIN_SOLVED, f"{name}: solved {solved}/{RUNS} in {SOLVE_BUDGET_CHECKS} checks"
 
 
 @pytest.mark.parametrize("name", PLANNERS)
@@ -86,53 +93,13 @@ def test_time_limit_honoured(name, helpers):
 def test_walled_goal_has_no_exact_solution(name, dim, helpers):
     problem = helpers.make_problem(helpers.walled_world(dim))
     planner = _allocate(name, problem.si, 3)
-    res = helpers.solve_once(problem, planner, 0.25, first=False)
+    res = helpers.solve_once(problem, planner, HANG_GUARD_S, first=False, checks=3000)
     problem.close()
     assert not res["exact"]
-    assert getattr(planner, "last_error", None) is None, planner.last_error
+    if isinstance(planner, HasLastError):
+        assert planner.last_error is None, planner.last_error
     kind = res["status"].getStatus().name
     assert kind in ("TIMEOUT", "APPROXIMATE_SOLUTION"), kind
-
-
-REPRO_PLANNERS = (*FIRST_SOLUTION_PLANNERS, "BDIPRRTstar+greedy", "PRRTstar+greedy")
-
-_REPRO = """
-import json, sys
-from uavbench.benchmark.world import default_world
-from uavbench.planning import plan_once
-out = {}
-for world in ("dense250", "dense2d"):
-    w = default_world(world)
-    for name in sys.argv[2:]:
-        r = plan_once(w, name, 5.0, planner_seed=int(sys.argv[1]))
-        out[f"{name}@{world}"] = {"solved": r.solved, "waypoints": r.waypoints}
-print(json.dumps(out))
-"""
-
-
-def _fresh_process_paths(seed):
-    out = subprocess.run(
-        [sys.executable, "-c", _REPRO, str(seed), *REPRO_PLANNERS],
-        capture_output=True,
-        text=True,
-        check=True,
-        timeout=300,
-    )
-    return json.loads(out.stdout.strip().splitlines()[-1])
-
-
-@pytest.fixture(scope="module")
-def fresh_runs():
-    return _fresh_process_paths(11), _fresh_process_paths(11), _fresh_process_paths(12)
-
-
-@pytest.mark.parametrize("world", ["dense250", "dense2d"])
-@pytest.mark.parametrize("name", REPRO_PLANNERS)
-def test_same_seed_same_path_in_fresh_processes(name, world, fresh_runs):
-    a, b, c = (runs[f"{name}@{world}"] for runs in fresh_runs)
-    assert a["solved"] and b["solved"]
-    assert a["waypoints"] == b["waypoints"]  # bit-identical floats
-    assert c["waypoints"] != a["waypoints"]  # the seed matters
 
 
 @pytest.mark.parametrize("name", FIRST_SOLUTION_PLANNERS)

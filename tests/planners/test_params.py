@@ -1,14 +1,40 @@
-"""Declared parameters: validation, CLI strings, the log record; stats keys; plan --plot."""
+"""Declared parameters: validation, CLI strings, the log record, the README's tables;
+extreme values; stats keys; plan --plot."""
 
 from __future__ import annotations
 
 import json
 import math
+import re
+from pathlib import Path
 
 import pytest
+from ompl import base as ob
 
 from uavbench.benchmark.world import default_world
-from uavbench.planners import STAT_KEYS, Param, allocate, apply_params
+from uavbench.planners import (
+    SEED_MAX,
+    STAT_KEYS,
+    BDIPRRTstar,
+    BiTRRT,
+    GreedyPlanner,
+    Param,
+    PRRTstar,
+    allocate,
+    apply_params,
+    params_table,
+)
+
+#: (registry name used to run it, class) for each of our planner classes
+CLASSES = (
+    ("PRRTstar", PRRTstar),
+    ("BDIPRRTstar", BDIPRRTstar),
+    ("BiTRRT", BiTRRT),
+    ("BDIPRRTstar+greedy", GreedyPlanner),
+)
+ALL_PARAMS = [(run, p) for run, cls in CLASSES for p in cls.declared_params()]
+NUMERIC = [(run, p) for run, p in ALL_PARAMS if p.kind in (int, float)]
+README = Path(__file__).resolve().parents[2] / "planners" / "README.md"
 
 OURS = ("PRRTstar", "BDIPRRTstar", "BiTRRT", "BiTRRTclearance", "BDIPRRTstar+greedy")
 
@@ -25,7 +51,7 @@ def problem():
 def test_param_parse_and_range():
     p = Param("k_e", float, 1.3, low=1.0, low_open=True)
     assert p.parse("1.5") == 1.5
-    with pytest.raises(ValueError, match=r"param 'k_e': must be \(1.0, inf\]"):
+    with pytest.raises(ValueError, match=r"param 'k_e': must be \(1.0, inf\)"):
         p.parse("1.0")
     with pytest.raises(ValueError, match="k_e"):
         p.parse("abc")
@@ -40,6 +66,104 @@ def test_param_parse_and_range():
     c = Param("mode", str, "a", choices=("a", "b"))
     with pytest.raises(ValueError, match="one of a, b"):
         c.parse("z")
+
+
+def _refused(param: Param, value) -> None:
+    msg = f"param '{param.name}': must be {re.escape(param.range_text())}, got"
+    with pytest.raises(ValueError, match=msg):
+        param.parse(value)
+
+
+@pytest.mark.parametrize(("run", "param"), NUMERIC, ids=lambda x: getattr(x, "name", x))
+def test_non_finite_values_refused_unless_meaningful(run, param):
+    for bad in ("nan", math.nan, True, "1e400" if param.kind is int else 10**400):
+        _refused(param, bad)
+    for text, value in (("inf", math.inf), ("-inf", -math.inf)):
+        low_ok = value > 0 or param.low is None
+        high_ok = value < 0 or param.high is None
+        if param.kind is float and param.allow_inf and low_ok and high_ok:
+            assert param.parse(text) == value == param.parse(value)
+        else:
+            _refused(param, text)
+            _refused(param, value)
+    if param.allow_inf:  # infinity is allowed only where the declaration says what it means
+        assert "inf" in param.description
+
+
+def test_k_e_and_rgd_step_refuse_inf(problem):
+    planner = allocate("BDIPRRTstar", problem.si)
+    with pytest.raises(ValueError, match=r"param 'k_e': must be \(1.0, inf\), got inf"):
+        planner.set_param("k_e", "inf")
+    with pytest.raises(ValueError, match=r"param 'rgd_step': must be \(0.0, inf\), got inf"):
+        planner.set_param("rgd_step", math.inf)
+    with pytest.raises(ValueError, match=r"param 'range': must be \(0.0, 10000.0\]"):
+        planner.set_param("range", "1e5")
+
+
+def test_seed_range():
+    seed = next(p for p in PRRTstar.declared_params() if p.name == "seed")
+    assert seed.parse(str(SEED_MAX)) == SEED_MAX == 2**64 - 1
+    assert seed.parse("none") is None
+    for bad in (SEED_MAX + 1, -1, "2.5", 2.5):
+        _refused(seed, bad)
+
+
+def _extremes(param: Param) -> list:
+    """The smallest and the largest value the declaration allows (finite stand-ins)."""
+    big = param.high if param.high is not None else (10**12 if param.kind is int else 1e300)
+    if param.low is None:
+        small = -big
+    elif param.low_open:
+        small = param.low + 1 if param.kind is int else math.nextafter(param.low, math.inf)
+    else:
+        small = param.low
+    return [small, big]
+
+
+@pytest.mark.parametrize(
+    ("run", "param"),
+    [(r, p) for r, p in NUMERIC if p.name != "seed"],
+    ids=lambda x: getattr(x, "name", x),
+)
+def test_extreme_allowed_values_never_crash(run, param, problem):
+    # effort-bounded: 300 checks or 400 iterations (an ellipse far larger than the
+    # bounds draws no in-bounds sample, so it makes no checks)
+    chk = problem.checker
+    for value in _extremes(param):
+        planner = allocate(run, problem.si, {"seed": 2, param.name: value})
+        problem.ss.clear()
+        problem.ss.setPlanner(planner)
+        problem.ss.setup()
+        chk.reset_counters()
+        calls = [0]
+
+        def stop(calls=calls) -> bool:
+            calls[0] += 1
+            return calls[0] > 400 or chk.state_checks + chk.segment_checks >= 300
+
+        st = planner.solve(ob.PlannerTerminationCondition(stop))
+        assert planner.last_error is None, (param.name, value, planner.last_error)
+        assert st.getStatus() != ob.PlannerStatus.CRASH
+    problem.ss.clear()
+
+
+def _readme_table(heading: str) -> list[str]:
+    lines = README.read_text(encoding="utf-8").splitlines()
+    i = next(k for k, line in enumerate(lines) if line.startswith(f"### {heading}"))
+    table = []
+    for line in lines[i + 1 :]:
+        if line.startswith("|"):
+            table.append(line)
+        elif table:
+            break
+    return table
+
+
+@pytest.mark.parametrize(
+    ("heading", "cls"), [(c.NAME if c is not GreedyPlanner else "X+greedy", c) for _, c in CLASSES]
+)
+def test_readme_parameter_tables_match_declarations(heading, cls):
+    assert _readme_table(heading) == params_table(cls.declared_params()).splitlines()
 
 
 @pytest.mark.parametrize("name", OURS)
@@ -138,7 +262,8 @@ def test_cli_plan_with_plot(tmp_path, cli_world):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_cli_bad_param_is_input_error(tmp_path, capsys):
+@pytest.mark.parametrize("bad", ["k_e=0.5", "k_e=inf", "rgd_step=inf", "rgd_step=nan"])
+def test_cli_bad_param_is_input_error(bad, tmp_path, capsys):
     from uavbench.cli import main
 
     code = main(
@@ -149,10 +274,12 @@ def test_cli_bad_param_is_input_error(tmp_path, capsys):
             "--time",
             "1",
             "--param",
-            "k_e=0.5",
+            bad,
             "--out",
             str(tmp_path / "x.json"),
         ]
     )
     assert code == 2
-    assert "k_e" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert f"param '{bad.split('=')[0]}'" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "x.json").exists()
