@@ -10,10 +10,15 @@ success rate, median time to the (greedy-shortened) first solution, median lengt
 relative to the best length any configuration found on that world (mean over worlds),
 and median effort (state + segment checks, hardware-independent).
 
+``--budget N`` ends every run at N collision checks (``--time`` stays as a cap): then
+success rates, lengths and efforts are the same on any machine for the same seeds, and
+only the times vary.
+
 Usage::
 
     python benchmarks/tune_bdip.py --grid '{"connect_distance": [3, 6], "k_e": [1.3]}'
     python benchmarks/tune_bdip.py --configs '[{}, {"tree_b_nearest": "x_new"}]'
+    python benchmarks/tune_bdip.py --budget 5000 --grid '{"k_e": [1.1, 1.3, 2.0]}'
 """
 
 from __future__ import annotations
@@ -29,9 +34,9 @@ from concurrent.futures import ProcessPoolExecutor
 TUNING_WORLDS = tuple(range(100, 112))
 
 
-def _run(task: tuple[str, dict, int, list[int], float]) -> list[dict]:
+def _run(task: tuple[str, dict, int, list[int], float, int | None]) -> list[dict]:
     """One fresh process: one configuration on one world for every planner seed."""
-    planner_name, params, world_seed, seeds, time_s = task
+    planner_name, params, world_seed, seeds, time_s, budget = task
     import time
 
     from ompl import base as ob
@@ -52,8 +57,17 @@ def _run(task: tuple[str, dict, int, list[int], float]) -> list[dict]:
         ss.setPlanner(planner)
         ss.setup()
         problem.checker.reset_counters()
+        ptc = ob.timedPlannerTerminationCondition(time_s)
+        if budget is not None:
+            chk = problem.checker
+            ptc = ob.plannerOrTerminationCondition(
+                ptc,
+                ob.PlannerTerminationCondition(
+                    lambda chk=chk: chk.state_checks + chk.segment_checks >= budget
+                ),
+            )
         t0 = time.perf_counter()
-        planner.solve(ob.timedPlannerTerminationCondition(time_s))
+        planner.solve(ptc)
         wall = time.perf_counter() - t0
         pdef = ss.getProblemDefinition()
         solved = bool(pdef.hasExactSolution())
@@ -84,7 +98,10 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--time", type=float, default=1.0)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--budget", type=int, help="collision checks per run (--time: a cap)")
     a = ap.parse_args()
+    if a.budget is not None and a.budget < 1:
+        ap.error(f"--budget: must be a positive integer, got {a.budget}")
     worlds = [int(w) for w in a.worlds.split(",")]
     if set(worlds) & {1, 2, 3, 4, 5, 6}:
         ap.error("--worlds: 1-6 are held back for reporting (dense250 is seed 6)")
@@ -97,7 +114,7 @@ def main() -> None:
     if a.configs:
         configs = json.loads(a.configs)
     tasks = [
-        (a.planner, cfg, w, list(range(1000, 1000 + a.seeds)), a.time)
+        (a.planner, cfg, w, list(range(1000, 1000 + a.seeds)), a.time, a.budget)
         for cfg in configs
         for w in worlds
     ]
@@ -112,7 +129,8 @@ def main() -> None:
         for r in rows:
             if r["solved"]:
                 best[r["world"]] = min(best.get(r["world"], math.inf), r["length"])
-    print(f"{a.planner}, worlds {worlds}, {a.seeds} seeds, {a.time} s")
+    limit = f"{a.time} s" + (f" or {a.budget} checks" if a.budget else "")
+    print(f"{a.planner}, worlds {worlds}, {a.seeds} seeds, {limit}")
     print(f"{'config':60s} succ  t_med(ms)  L/best  effort")
     for k, cfg in enumerate(configs):
         rows = per_cfg[k]

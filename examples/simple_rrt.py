@@ -8,8 +8,12 @@ e.g. from the current directory or on ``PYTHONPATH``)::
 
 Only OMPL's interfaces are used (``si.isValid``, ``si.checkMotion``, the state space's
 bounds, the problem definition), so it runs on any OMPL problem. The optional methods
-``stats()`` and ``progress()`` let the benchmark record its own effort counters and
-anytime curve; without them it is still benchmarked (with the harness's own counts).
+``stats()`` and ``progress()`` and the attribute ``last_error`` (the protocols
+``HasStats``, ``HasProgress`` and ``HasLastError`` of ``uavbench.planners``) let the
+benchmark record its own effort counters, its anytime curve and why a run crashed;
+without them it is still benchmarked (with the harness's own counts). It reads no clock
+to decide anything (only to time-stamp its result), so under a collision-check budget a
+seed gives the same run on any machine.
 """
 
 from __future__ import annotations
@@ -34,6 +38,7 @@ class SimpleRRT(ob.Planner):
         self.rng = np.random.default_rng(int(ou.RNG().uniformInt(0, 2**31 - 1)))
         self._stats: dict[str, float] = {}
         self._progress: list[tuple[float, float]] = []
+        self.last_error: str | None = None
 
     def clear(self) -> None:
         super().clear()
@@ -47,9 +52,11 @@ class SimpleRRT(ob.Planner):
         return list(self._progress)
 
     def solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
+        self.last_error = None
         try:
             return self._solve(ptc)
-        except Exception:  # never let an exception escape into OMPL's benchmark
+        except Exception as exc:  # never let an exception escape into OMPL's benchmark
+            self.last_error = f"{type(exc).__name__}: {exc}"
             return ob.PlannerStatus(ob.PlannerStatus.CRASH)
 
     def _solve(self, ptc) -> ob.PlannerStatus:

@@ -243,7 +243,9 @@ class Param:
                 lo = "[-inf" if inf_ok else "(-inf"
             else:
                 lo = ("(" if self.low_open else "[") + repr(self.low)
-            if self.high is not None:
+            if self.high == SEED_MAX:
+                hi = "2^64 - 1]"
+            elif self.high is not None:
                 hi = repr(self.high) + "]"
             else:
                 hi = "inf]" if inf_ok else "inf)"
@@ -400,10 +402,12 @@ class PythonPlanner(ob.Planner):
 
     NAME: ClassVar[str] = "PythonPlanner"
     PARAMS: ClassVar[tuple[Param, ...]] = ()
+    #: The ``seed`` declaration (a subclass may describe what its seed does).
+    SEED: ClassVar[Param] = SEED_PARAM
 
     def __init__(self, si: ob.SpaceInformation, name: str | None = None, **params: Any) -> None:
         super().__init__(si, name or self.NAME)
-        self._decl = {p.name: p for p in (*self.PARAMS, SEED_PARAM)}
+        self._decl = {p.name: p for p in self.declared_params()}
         self._values: dict[str, Any] = {}
         for p in self._decl.values():
             self._values[p.name] = p.parse(p.default) if p.default is not None else None
@@ -424,7 +428,7 @@ class PythonPlanner(ob.Planner):
     @classmethod
     def declared_params(cls) -> tuple[Param, ...]:
         """Every declared parameter, ``seed`` last."""
-        return (*cls.PARAMS, SEED_PARAM)
+        return (*cls.PARAMS, cls.SEED)
 
     def param(self, name: str) -> Any:
         """Current value of parameter ``name``."""

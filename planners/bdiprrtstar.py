@@ -165,7 +165,10 @@ class BDIPRRTstar(StarPlanner):
             "anytime",
             bool,
             False,
-            description="keep growing after the first connection and return the cheapest",
+            description=(
+                "keep growing after the first connection and return the cheapest"
+                " (each improvement is published at once)"
+            ),
         ),
     )
 

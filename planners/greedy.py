@@ -31,6 +31,7 @@ from ompl import base as ob
 
 from .base import (
     IMPROVEMENT_EPS_M,
+    SEED_MAX,
     HasLastError,
     HasParams,
     HasParamsRecord,
@@ -193,6 +194,15 @@ class GreedyPlanner(PythonPlanner):
     """
 
     NAME = "greedy"
+    SEED = Param(
+        "seed",
+        int,
+        None,
+        low=0,
+        high=SEED_MAX,
+        allow_none=True,
+        description="passed to X (a C++ X draws from OMPL's RNG); the shortcut draws nothing",
+    )
     PARAMS = (
         Param(
             "greedy_probe_spacing",

@@ -52,7 +52,10 @@ class PRRTstar(StarPlanner):
             "anytime",
             bool,
             False,
-            description="keep optimising after the first solution until the time limit",
+            description=(
+                "keep optimising after the first solution until the termination condition"
+                " (each improvement is published at once)"
+            ),
         ),
     )
 

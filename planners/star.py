@@ -48,7 +48,7 @@ STAR_PARAMS = (
         low=0.0,
         low_open=True,
         unit="m",
-        description="RGD step lambda (our default, docs/planners.md)",
+        description="RGD step lambda (our default)",
     ),
     Param(
         "rgd_max_steps",
