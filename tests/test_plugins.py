@@ -93,7 +93,7 @@ def test_example_plugin_is_listed_with_its_distribution(site, tmp_path):
     params = {p["name"]: p for p in d["params"]}
     assert list(params) == ["range", "goal_bias", "seed"]
     assert params["range"]["type"] == "float" and params["range"]["default"] == 3.0
-    assert params["range"]["range"] == "(0.0, inf]" and params["range"]["unit"] == "m"
+    assert params["range"]["range"] == "(0.0, inf)" and params["range"]["unit"] == "m"
     assert params["goal_bias"]["range"] == "[0.0, 1.0]"
     text = uavbench("planners", "ExampleRRT+greedy", cwd=tmp_path, pythonpath=[site])
     assert (

@@ -111,7 +111,7 @@ def test_name_is_not_a_parameter(name, problem):
 
 def test_our_planners_errors_name_the_planner(problem):
     planner = registry.allocate("BDIPRRTstar", problem.si)
-    with pytest.raises(ValueError, match=r"planner BDIPRRTstar: param 'k_e': must be \(1.0, inf\]"):
+    with pytest.raises(ValueError, match=r"planner BDIPRRTstar: param 'k_e': must be \(1.0, inf\)"):
         registry.apply_params(planner, {"k_e": "0.5"})
     assert registry.check_params(
         "BDIPRRTstar+greedy", {"k_e": "1.5", "greedy_probe_spacing": 0}
