@@ -1,7 +1,7 @@
 """References that the controllers track: anything with ``duration`` and ``evaluate``.
 
-The contract (shared with the trajectory room's own trajectory object, so ``control/`` never
-imports ``trajectory/``)::
+The contract (met by the shared core's trajectory object, so ``control/`` never imports
+``trajectory/``)::
 
     reference.duration                      # s
     reference.evaluate(t, order=4)          # -> (pos_derivs (order+1, 3), yaw_derivs (order+1,))
@@ -12,8 +12,9 @@ simulator sample a whole time grid at once; without it, ``evaluate`` is called p
 
 Here:
 
-- :class:`PolynomialReference`: the adapter for ``traj.json`` (issue 5 item 5): piecewise
-  polynomials in ascending powers of each segment's local time τ ∈ [0, T_i], derivatives taken
+- :class:`PolynomialReference`: a ``traj.json`` trajectory (schema and evaluation:
+  :mod:`uavbench.core.trajfile`, :mod:`uavbench.core.polynomial`): piecewise polynomials in
+  ascending powers of each segment's local time τ ∈ [0, T_i], derivatives taken
   analytically from the coefficients.
 - :class:`LissajousReference`: a smooth closed-form reference (sinusoids per axis and for
   yaw), for tests, benchmarks and demos.
@@ -21,14 +22,16 @@ Here:
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
+
+from ..core.polynomial import Trajectory
+from ..core.trajfile import read_trajectory, trajectory_from_dict
 
 __all__ = [
     "LissajousReference",
@@ -37,8 +40,6 @@ __all__ = [
     "load_reference",
     "sample_reference",
 ]
-
-_AXES = ("x", "y", "z", "yaw")
 
 
 @runtime_checkable
@@ -50,26 +51,8 @@ class Reference(Protocol):
     def evaluate(self, t: float, order: int = 4) -> tuple[np.ndarray, np.ndarray]: ...
 
 
-def _derivative_coefficients(coef: np.ndarray, order: int) -> np.ndarray:
-    """Ascending-power coefficients of the 0..order-th derivatives.
-
-    coef (..., n+1) -> (..., order+1, n+1); row k holds d^k/dτ^k, zero-padded at the top.
-    """
-    n1 = coef.shape[-1]
-    out = np.zeros((*coef.shape[:-1], order + 1, n1))
-    cur = coef.astype(float)
-    for k in range(order + 1):
-        out[..., k, : cur.shape[-1]] = cur
-        if cur.shape[-1] > 1:
-            cur = cur[..., 1:] * np.arange(1, cur.shape[-1])
-        else:
-            cur = np.zeros((*coef.shape[:-1], 1))
-    return out
-
-
-@dataclass(frozen=True)
 class PolynomialReference:
-    """Piecewise-polynomial reference from a ``traj.json`` dictionary.
+    """Piecewise-polynomial reference: the trajectory of a ``traj.json``.
 
     Parameters
     ----------
@@ -79,49 +62,27 @@ class PolynomialReference:
     coefficients : mapping
         ``{"x": [[c0, ..., cn] per segment], "y": ..., "z": ..., "yaw": ...}`` in ascending
         powers of the segment's local time τ (un-normalised: units m/s^k, rad/s^k).
+
+    Raises
+    ------
+    ValueError
+        Naming the offending field (the shared schema's validation).
     """
 
-    segment_times_s: tuple[float, ...]
-    coefficients: Mapping[str, Any]
-    _breaks: np.ndarray = field(init=False, repr=False, compare=False)
-    _dcoef: np.ndarray = field(init=False, repr=False, compare=False)
-
-    #: derivatives precomputed up to this order
+    #: highest derivative the controllers use (snap: the flatness map needs it)
     MAX_ORDER = 4
 
-    def __post_init__(self) -> None:
-        times = tuple(float(v) for v in self.segment_times_s)
-        if not times:
-            raise ValueError("segment_times_s: need at least one segment")
-        if not all(math.isfinite(v) and v > 0 for v in times):
-            raise ValueError("segment_times_s: every segment time must be positive and finite")
-        if not isinstance(self.coefficients, Mapping):
-            raise ValueError("coefficients: expected an object with keys x, y, z, yaw")
-        arrays = []
-        for axis in _AXES:
-            if axis not in self.coefficients:
-                raise ValueError(f"coefficients: missing key {axis!r}")
-            try:
-                a = np.asarray(self.coefficients[axis], dtype=float)
-            except (TypeError, ValueError):
-                raise ValueError(
-                    f"coefficients.{axis}: expected a list of equal-length number lists"
-                ) from None
-            if a.ndim != 2 or a.shape[0] != len(times) or a.shape[1] < 1:
-                raise ValueError(
-                    f"coefficients.{axis}: expected {len(times)} segments of coefficients, "
-                    f"got shape {a.shape}"
-                )
-            if not np.all(np.isfinite(a)):
-                raise ValueError(f"coefficients.{axis}: non-finite coefficient")
-            arrays.append(a)
-        n1 = max(a.shape[1] for a in arrays)
-        coef = np.zeros((len(times), 4, n1))
-        for j, a in enumerate(arrays):
-            coef[:, j, : a.shape[1]] = a
-        object.__setattr__(self, "segment_times_s", times)
-        object.__setattr__(self, "_breaks", np.concatenate([[0.0], np.cumsum(times)]))
-        object.__setattr__(self, "_dcoef", _derivative_coefficients(coef, self.MAX_ORDER))
+    def __init__(self, segment_times_s: Sequence[float], coefficients: Mapping[str, Any]) -> None:
+        self.trajectory = trajectory_from_dict(
+            {"segment_times_s": segment_times_s, "coefficients": coefficients}
+        )
+
+    @classmethod
+    def from_trajectory(cls, trajectory: Trajectory) -> PolynomialReference:
+        """Wrap an already validated trajectory."""
+        ref = cls.__new__(cls)
+        ref.trajectory = trajectory
+        return ref
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> PolynomialReference:
@@ -132,38 +93,17 @@ class PolynomialReference:
         ValueError
             Naming the offending field.
         """
-        if not isinstance(data, Mapping):
-            raise ValueError("trajectory: expected a JSON object")
-        for key in ("segment_times_s", "coefficients"):
-            if key not in data:
-                raise ValueError(f"trajectory: missing key {key!r}")
-        times = data["segment_times_s"]
-        if not isinstance(times, list | tuple):
-            raise ValueError("segment_times_s: expected a list of seconds")
-        try:
-            times = tuple(float(v) for v in times)
-        except (TypeError, ValueError):
-            raise ValueError("segment_times_s: expected numbers") from None
-        ref = cls(times, data["coefficients"])
-        if "order" in data:
-            order = data["order"]
-            if not isinstance(order, int) or isinstance(order, bool) or order < 0:
-                raise ValueError(f"order: expected a non-negative integer, got {order!r}")
-            if ref._dcoef.shape[-1] > order + 1:
-                raise ValueError(
-                    f"order: {order} but coefficients have {ref._dcoef.shape[-1]} terms"
-                )
-        return ref
+        return cls.from_trajectory(trajectory_from_dict(data))
+
+    @property
+    def segment_times_s(self) -> tuple[float, ...]:
+        """Segment durations, s."""
+        return tuple(float(v) for v in self.trajectory.segment_times)
 
     @property
     def duration(self) -> float:
         """Total duration, s."""
-        return float(self._breaks[-1])
-
-    def _locate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        t = np.clip(t, 0.0, self.duration)
-        seg = np.clip(np.searchsorted(self._breaks, t, side="right") - 1, 0, len(self._breaks) - 2)
-        return seg, t - self._breaks[seg]
+        return self.trajectory.duration
 
     def evaluate_many(self, ts: Sequence[float], order: int = 4) -> tuple[np.ndarray, np.ndarray]:
         """Sample at many times.
@@ -182,13 +122,7 @@ class PolynomialReference:
         """
         if not 0 <= order <= self.MAX_ORDER:
             raise ValueError(f"order must be in 0..{self.MAX_ORDER}, got {order}")
-        seg, tau = self._locate(np.asarray(ts, dtype=float).reshape(-1))
-        c = self._dcoef[seg][:, :, : order + 1, :]  # (N, 4, order+1, n+1)
-        val = np.zeros(c.shape[:-1])
-        for j in range(c.shape[-1] - 1, -1, -1):  # Horner in τ
-            val = val * tau[:, None, None] + c[..., j]
-        val = np.swapaxes(val, 1, 2)  # (N, order+1, 4)
-        return np.ascontiguousarray(val[..., :3]), np.ascontiguousarray(val[..., 3])
+        return self.trajectory.sample(np.asarray(ts, dtype=float).reshape(-1), order)
 
     def evaluate(self, t: float, order: int = 4) -> tuple[np.ndarray, np.ndarray]:
         """Position derivatives (order+1, 3) and yaw derivatives (order+1,) at time t (s)."""
@@ -245,15 +179,13 @@ class LissajousReference:
 
 
 def load_reference(path: str | os.PathLike) -> PolynomialReference:
-    """Read ``traj.json`` (issue 5 item 5) into a :class:`PolynomialReference`.
+    """Read ``traj.json`` into a :class:`PolynomialReference`.
 
     Raises
     ------
     OSError, json.JSONDecodeError, ValueError
     """
-    with open(path, encoding="utf-8") as fh:
-        data = json.load(fh)
-    return PolynomialReference.from_dict(data)
+    return PolynomialReference.from_trajectory(read_trajectory(path))
 
 
 def sample_reference(reference: Any, ts: np.ndarray, order: int = 4) -> np.ndarray:

@@ -1,13 +1,11 @@
 """``traj.json`` and ``traj.csv``: the room's output formats, and loading them back.
 
-``traj.json`` (issue 5, item 5) holds at least ``order``, ``segment_times_s``,
-``coefficients`` — ``{"x": [[c0, ..., cn] per segment], "y": ..., "z": ..., "yaw": ...}``
-in **ascending powers of local time** ``tau`` in ``[0, T_i]``, un-normalised —
-``control_points`` (``[[x, y, z, yaw], ...]``), ``status``, ``min_clearance_m``,
-``max_speed_mps``, ``max_acceleration_mps2``, ``max_jerk_mps3``, ``max_snap_mps4``,
-``max_thrust_n``, ``max_tilt_rad``, ``solver``, ``solve_time_s``; further fields are
-documented in ``trajectory/README.md``. For ``solver-failure`` the coefficient lists are
-empty and :func:`load_trajectory` refuses it.
+The trajectory part of ``traj.json`` (``format``, ``order``, ``segment_times_s``,
+``duration_s``, ``coefficients`` in ascending powers of local time, ``control_points``) is
+the shared schema of :mod:`uavbench.core.trajfile`, which also reads it back for the
+control room. This room adds its own fields (``status``, the validation results, its
+parameters and provenance), listed in ``docs/trajectory.md``. For ``solver-failure`` the
+coefficient lists are empty and :func:`load_trajectory` refuses the file.
 
 ``traj.csv`` columns: ``t`` then, for derivative ``k = 0..4``, ``x, y, z, yaw`` with suffix
 ``_d{k}`` for ``k >= 1`` (``x, y, z, yaw, x_d1, y_d1, z_d1, yaw_d1, ..., yaw_d4``).
@@ -16,16 +14,24 @@ empty and :func:`load_trajectory` refuses it.
 from __future__ import annotations
 
 import csv
-import json
 import os
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .polynomial import PiecewisePolynomial, Trajectory
+from ..core.trajfile import (
+    AXES,
+    FORMAT,
+    read_trajectory,
+    trajectory_coefficients,
+    trajectory_fields,
+    trajectory_from_dict,
+)
+from .polynomial import Trajectory
 
 __all__ = [
+    "AXES",
     "FORMAT",
     "csv_header",
     "load_trajectory",
@@ -34,19 +40,6 @@ __all__ = [
     "write_samples_csv",
 ]
 
-#: Value of ``format`` in traj.json.
-FORMAT = "uavbench-trajectory/1"
-AXES = ("x", "y", "z", "yaw")
-
-
-def trajectory_coefficients(traj: Trajectory) -> dict[str, list[list[float]]]:
-    """Un-normalised coefficients per axis and segment (ascending powers of local time)."""
-    c = traj.position.local_coefficients()
-    y = traj.yaw.local_coefficients()
-    out = {ax: c[:, :, d].tolist() for d, ax in enumerate(AXES[:3])}
-    out["yaw"] = y[:, :, 0].tolist()
-    return out
-
 
 def load_trajectory(source: str | os.PathLike | dict[str, Any]) -> Trajectory:
     """Rebuild a :class:`Trajectory` from ``traj.json`` (a path or the parsed dict).
@@ -54,43 +47,12 @@ def load_trajectory(source: str | os.PathLike | dict[str, Any]) -> Trajectory:
     Raises
     ------
     ValueError
-        Missing or inconsistent fields, or a file without a trajectory (``solver-failure``).
+        Missing or inconsistent fields, or a file without a trajectory (``solver-failure``);
+        the message names the field (:func:`uavbench.core.trajfile.trajectory_from_dict`).
     """
     if isinstance(source, dict):
-        data = source
-    else:
-        data = json.loads(Path(source).read_text(encoding="utf-8"))
-    if not isinstance(data, dict):
-        raise ValueError("traj.json: expected a JSON object")
-    for key in ("order", "segment_times_s", "coefficients"):
-        if key not in data:
-            raise ValueError(f"traj.json: missing key {key!r}")
-    times = np.asarray(data["segment_times_s"], dtype=float)
-    if times.size == 0:
-        raise ValueError(
-            f"traj.json: no trajectory in this file (status {data.get('status')!r}: "
-            f"{data.get('error')})"
-        )
-    coeffs = data["coefficients"]
-    order = int(data["order"])
-    arrays = {}
-    for ax in AXES:
-        if ax not in coeffs:
-            raise ValueError(f"traj.json: coefficients lack axis {ax!r}")
-        a = np.asarray(coeffs[ax], dtype=float)
-        if a.shape != (times.size, order + 1):
-            raise ValueError(
-                f"traj.json: coefficients[{ax!r}] has shape {a.shape}, "
-                f"expected ({times.size}, {order + 1})"
-            )
-        arrays[ax] = a
-    pos = np.stack([arrays["x"], arrays["y"], arrays["z"]], axis=2)
-    cp = data.get("control_points")
-    return Trajectory(
-        PiecewisePolynomial.from_local(pos, times),
-        PiecewisePolynomial.from_local(arrays["yaw"], times),
-        control_points=None if cp is None else np.asarray(cp, dtype=float),
-    )
+        return trajectory_from_dict(source)
+    return read_trajectory(source)
 
 
 def csv_header(order: int = 4) -> list[str]:
@@ -134,17 +96,16 @@ def result_to_dict(result: Any, config: Any, **extra: Any) -> dict[str, Any]:
     """
     traj = result.trajectory
     rep = result.report
+    fields = trajectory_fields(traj, config.qp.order, result.control_points.as_array())
     data: dict[str, Any] = {
-        "format": FORMAT,
+        "format": fields["format"],
         "status": result.status.value,
         "error": result.error,
-        "order": config.qp.order,
-        "segment_times_s": [] if traj is None else traj.segment_times.tolist(),
-        "duration_s": None if traj is None else traj.duration,
-        "coefficients": (
-            {ax: [] for ax in AXES} if traj is None else trajectory_coefficients(traj)
-        ),
-        "control_points": result.control_points.as_array().tolist(),
+        "order": fields["order"],
+        "segment_times_s": fields["segment_times_s"],
+        "duration_s": fields["duration_s"],
+        "coefficients": fields["coefficients"],
+        "control_points": fields["control_points"],
         "control_point_kinds": list(result.control_points.kinds),
         "solver": config.solver,
         "solve_time_s": result.solve_time_s,
