@@ -29,13 +29,17 @@ from ..core.trajfile import (
     trajectory_from_dict,
 )
 from .polynomial import Trajectory
+from .qp import boundary_order_for
 
 __all__ = [
     "AXES",
     "FORMAT",
+    "MAX_SAMPLE_ROWS",
+    "SampleStepError",
     "csv_header",
     "load_trajectory",
     "result_to_dict",
+    "sample_count",
     "trajectory_coefficients",
     "write_samples_csv",
 ]
@@ -63,29 +67,77 @@ def csv_header(order: int = 4) -> list[str]:
     return cols
 
 
+#: Largest ``traj.csv`` the room writes, rows. A row holds 21 numbers printed with full
+#: precision (about 430 bytes), so this is about 4.3 GB; a smaller ``--sample-dt`` is
+#: refused (:func:`sample_count`) instead of filling a disk.
+MAX_SAMPLE_ROWS = 10_000_000
+#: Rows sampled and written at a time (bounds the memory of a large CSV to ~50 MB).
+CSV_CHUNK_ROWS = 100_000
+
+
+class SampleStepError(ValueError):
+    """A sample step that would produce more than :data:`MAX_SAMPLE_ROWS` rows."""
+
+
+def sample_count(duration_s: float, dt_s: float, *, at_least: bool = False) -> int:
+    """Rows of ``traj.csv`` for a trajectory of ``duration_s`` sampled every ``dt_s``.
+
+    ``at_least``: ``duration_s`` is only a lower bound of the duration (before solving);
+    the message says so.
+
+    Raises
+    ------
+    SampleStepError
+        ``dt_s`` not positive, or more than :data:`MAX_SAMPLE_ROWS` rows.
+    """
+    if not dt_s > 0:
+        raise SampleStepError(f"sample step: must be > 0, got {dt_s}")
+    n = duration_s / dt_s
+    if not n < MAX_SAMPLE_ROWS:  # also inf and nan
+        raise SampleStepError(
+            f"--sample-dt {dt_s:g}: {'at least ' if at_least else ''}{n:.3g} samples for "
+            f"a trajectory of {'at least ' if at_least else ''}{duration_s:.4g} s, "
+            f"above the limit of {MAX_SAMPLE_ROWS:,} rows (about 4.3 GB of CSV); "
+            f"use a step of at least {duration_s / MAX_SAMPLE_ROWS:.3g} s"
+        )
+    steps = int(np.floor(n + 1e-9))
+    return steps + 1 + int(steps * dt_s < duration_s)  # the end, when the grid misses it
+
+
 def write_samples_csv(
     traj: Trajectory, path: str | os.PathLike, dt_s: float = 0.01, order: int = 4
 ) -> int:
-    """Write samples every ``dt_s`` seconds (and at the end) to ``path``; returns the row count."""
-    if not dt_s > 0:
-        raise ValueError(f"sample step: must be > 0, got {dt_s}")
-    n = int(np.floor(traj.duration / dt_s + 1e-9))
-    ts = np.arange(n + 1) * dt_s
+    """Write samples every ``dt_s`` seconds (and at the end) to ``path``; returns the row count.
+
+    Raises
+    ------
+    SampleStepError
+        Before anything is written, when the step would give more than
+        :data:`MAX_SAMPLE_ROWS` rows.
+    """
+    sample_count(traj.duration, dt_s)
+    steps = int(np.floor(traj.duration / dt_s + 1e-9))
+    ts = np.arange(steps + 1) * dt_s
     if ts[-1] < traj.duration:
         ts = np.append(ts, traj.duration)
-    P, Y = traj.sample(ts, order)
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     tmp = p.with_name(f".{p.name}.tmp")
-    with tmp.open("w", newline="", encoding="utf-8") as fh:
-        w = csv.writer(fh)
-        w.writerow(csv_header(order))
-        for i, t in enumerate(ts):
-            row = [repr(float(t))]
-            for k in range(order + 1):
-                row += [repr(float(v)) for v in P[i, k]] + [repr(float(Y[i, k]))]
-            w.writerow(row)
-    os.replace(tmp, p)
+    try:
+        with tmp.open("w", newline="", encoding="utf-8") as fh:
+            w = csv.writer(fh)
+            w.writerow(csv_header(order))
+            for lo in range(0, len(ts), CSV_CHUNK_ROWS):
+                chunk = ts[lo : lo + CSV_CHUNK_ROWS]
+                P, Y = traj.sample(chunk, order)
+                for i, t in enumerate(chunk):
+                    row = [repr(float(t))]
+                    for k in range(order + 1):
+                        row += [repr(float(v)) for v in P[i, k]] + [repr(float(Y[i, k]))]
+                    w.writerow(row)
+        os.replace(tmp, p)
+    finally:
+        tmp.unlink(missing_ok=True)
     return len(ts)
 
 
@@ -116,7 +168,10 @@ def result_to_dict(result: Any, config: Any, **extra: Any) -> dict[str, Any]:
         "lambda_snap": config.qp.lambda_snap,
         "lambda_jerk": config.qp.lambda_jerk,
         "continuity_order": config.qp.continuity_order,
-        "boundary_order": config.qp.boundary_order,
+        "boundary_order": boundary_order_for(config.qp, len(result.control_points) - 1),
+        "boundary_order_requested": (
+            "auto" if config.qp.boundary_order is None else config.qp.boundary_order
+        ),
         "constraints": config.constraints,
         "corridor_rows": result.corridor_rows,
         "resolve_rounds": result.rounds,

@@ -24,6 +24,7 @@ Anything but ``SOLVED`` from a QP backend, and any timing failure (toppra), ends
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -32,10 +33,24 @@ import numpy as np
 
 from .constants import SAME_POINT_M
 from .corridor import CorridorParams, build_corridor
-from .interpolation import ControlPoints, InterpolationParams, Polyline, adaptive_control_points
+from .interpolation import (
+    ControlPoints,
+    InterpolationParams,
+    Polyline,
+    adaptive_control_points,
+    clean_waypoints,
+)
 from .obstacles import Environment
 from .polynomial import PiecewisePolynomial, Trajectory
-from .qp import QPError, QPParams, QPResult, QPStatus, build_qp, get_backend
+from .qp import (
+    QPError,
+    QPParams,
+    QPResult,
+    QPStatus,
+    boundary_order_for,
+    build_qp,
+    get_backend,
+)
 from .timing import TimingError, TimingParams, TimingResult, get_timing
 from .validation import (
     TrajectoryStatus,
@@ -49,6 +64,8 @@ __all__ = [
     "CONSTRAINT_MODES",
     "TrajectoryConfig",
     "TrajectoryResult",
+    "check_path",
+    "duration_lower_bound",
     "generate_trajectory",
     "solve_trajectory",
 ]
@@ -264,6 +281,44 @@ def _refine(cps: ControlPoints, segments: list[int], path: Polyline) -> tuple[Co
     return ControlPoints.build(out_p, out_s, out_k, path), changes
 
 
+def check_path(waypoints: np.ndarray | list, config: TrajectoryConfig | None = None) -> int:
+    """Refuse, before any solving, a configuration this path cannot be solved under.
+
+    Runs the (cheap, pure) adaptive interpolation and checks that an explicit boundary
+    order can be met by the resulting number of segments; re-solve rounds only add
+    segments, which never lowers the admissible boundary order.
+
+    Returns
+    -------
+    int
+        The number of segments of the first solve.
+
+    Raises
+    ------
+    ValueError
+        Naming the field (``waypoints``, ``boundary_order``).
+    """
+    config = config or TrajectoryConfig()
+    cps = adaptive_control_points(Polyline(waypoints), config.interpolation)
+    boundary_order_for(config.qp, cps.n_segments)
+    return cps.n_segments
+
+
+def duration_lower_bound(
+    waypoints: np.ndarray | list, config: TrajectoryConfig | None = None
+) -> float:
+    """A lower bound of the trajectory's duration, s, known before anything is solved.
+
+    The straight distance from start to goal over ``sqrt(3) * speed_mps``: the ``average``
+    and ``trapezoid`` modes cover at least that distance at an average speed of at most
+    ``speed_mps``, and ``toppra`` moves at most ``speed_mps`` per axis. Used to refuse
+    hopeless output requests (``--sample-dt``) before the work.
+    """
+    config = config or TrajectoryConfig()
+    p = clean_waypoints(waypoints)
+    return float(np.linalg.norm(p[-1] - p[0])) / (math.sqrt(3.0) * config.timing.speed_mps)
+
+
 def generate_trajectory(
     waypoints: np.ndarray | list,
     env: Environment,
@@ -285,6 +340,7 @@ def generate_trajectory(
     """
     t_start = time.perf_counter()
     config = config or TrajectoryConfig()
+    check_path(waypoints, config)
     path = Polyline(waypoints)
     cps = adaptive_control_points(path, config.interpolation)
     cps, changes = _repair(cps, path, env)

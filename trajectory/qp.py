@@ -1,7 +1,7 @@
 """The hybrid jerk/snap QP of paper §3.2.2, built in per-segment normalised time.
 
 Decision variables, per axis: the normalised coefficients ``a_ij`` of every segment (see
-:mod:`uavbench.trajectory.polynomial`), ``m (n+1)`` of them. The cost is the paper's
+:mod:`uavbench.core.polynomial`), ``m (n+1)`` of them. The cost is the paper's
 ``lambda_1 p^T Q_snap p + lambda_2 p^T Q_jerk p`` (eqs. 11-16). In normalised time the
 paper's matrices become ``Q_r(T_i) = T_i^(1-2r) D^T Q_r(1) D`` with ``D = diag(T_i^-j)``
 mapping ``a`` to ``c``, i.e. ``c^T Q_r(T_i) c = T_i^(1-2r) a^T Q_r(1) a``: every block is
@@ -11,16 +11,26 @@ largest entry (the minimiser does not change).
 Equality constraints (each row scaled to entries of order one):
 
 - positions: segment ``i`` starts at control point ``i`` and ends at control point ``i+1``;
-- rest-to-rest boundary conditions: derivatives ``1..boundary_order`` are zero at both
-  ends (default 3: v = a = j = 0, the issue's choice);
+- rest-to-rest boundary conditions: derivatives ``1..b`` are zero at both ends, ``b`` the
+  *boundary order* (default: up to snap where the order and the segment count allow it,
+  :func:`boundary_order_for`);
 - continuity of derivatives ``1..continuity_order`` at every joint (default 4).
 
 *Decision (where the paper is silent):* continuity up to order 4, not 6, for order 7.
-With C^6 joints a degree-7 spline has exactly as many equality constraints as unknowns
-(``2m + 6(m-1) + 6 = 8m``), so the cost would no longer choose anything and the hybrid
-weights would have no effect. C^4 leaves ``2m - 2`` degrees of freedom per axis for the
-cost; the pure minimum-snap optimum is C^6 anyway (its Euler-Lagrange solution), which
-the tests check against the square C^6 system. ``continuity_order`` is a parameter.
+With C^6 joints and rest up to jerk a degree-7 spline has exactly as many equality
+constraints as unknowns (``2m + 6(m-1) + 6 = 8m``), so the cost would no longer choose
+anything and the hybrid weights would have no effect. C^4 leaves ``2m + 4 - 2b`` degrees
+of freedom per axis for the cost (``2m - 4`` at the default ``b = 4``). With ``b <= 3``
+the pure minimum-snap optimum is C^6 anyway (its Euler-Lagrange solution), which the
+tests check against the square C^6 system. ``continuity_order`` is a parameter.
+
+*Decision:* rest-to-rest up to snap by default (``b = 4``). The controllers' flatness
+feed-forward turns snap into angular acceleration: a trajectory that starts or ends with
+non-zero snap asks a hovering vehicle for an instantaneous angular acceleration, and the
+reference held after the end (position, zero velocity, acceleration and jerk) would carry
+a snap that is not the derivative of anything. Where the polynomial order or the number of
+segments cannot meet ``b = 4`` the default falls back to the highest order they can meet
+(:func:`boundary_order_for`: order 7 with one segment gives 3, order 5 gives 2).
 
 *Decision:* positions are shifted by the mean of the control points before solving (and
 back afterwards) so that absolute tolerances act on coordinates of the size of the path,
@@ -43,15 +53,51 @@ from .polynomial import cost_matrix, falling_factorial
 
 __all__ = [
     "BACKENDS",
+    "DEFAULT_BOUNDARY_ORDER",
     "HybridQP",
     "LinearInequalities",
     "QPError",
     "QPParams",
     "QPResult",
     "QPStatus",
+    "boundary_order_for",
     "build_qp",
     "get_backend",
+    "max_boundary_order",
 ]
+
+
+#: Boundary order the default aims for: rest up to snap (module docstring).
+DEFAULT_BOUNDARY_ORDER = 4
+
+
+def max_boundary_order(order: int, continuity_order: int, n_segments: int) -> int:
+    """Highest boundary order ``b`` a spline of ``n_segments`` segments can meet.
+
+    Per axis there are ``(n+1) m`` coefficients and ``2m + 2b + c (m-1)`` equality rows
+    (positions, boundary derivatives at both ends, continuity at the joints); a single
+    segment carries both ends' conditions (``2 + 2b <= n + 1``), otherwise each end segment
+    carries one end's (``b <= n - 1``).
+
+    Parameters
+    ----------
+    order : int
+        Polynomial order ``n``.
+    continuity_order : int
+        ``c``.
+    n_segments : int
+        ``m >= 1``.
+
+    Returns
+    -------
+    int
+        The largest admissible ``b >= 0``, or ``-1`` if even ``b = 0`` over-constrains.
+    """
+    n, c, m = order, continuity_order, n_segments
+    if m == 1:
+        return (n - 1) // 2
+    free = (n + 1) * m - 2 * m - c * (m - 1)
+    return min(n - 1, free // 2)
 
 
 @dataclass(frozen=True)
@@ -61,7 +107,8 @@ class QPParams:
     Parameters
     ----------
     order : int
-        Polynomial order ``n`` of every segment (paper: "nth-order"; SPEC §5 default 7).
+        Polynomial order ``n`` of every segment (paper: "nth-order", no value; ours 7, the
+        lowest order whose snap cost leaves the C^4 spline free to choose).
     lambda_snap, lambda_jerk : float
         Weights ``lambda_1``, ``lambda_2`` of ``int snap^2`` and ``int jerk^2`` (paper
         eq. 9). The paper gives no values; ours are 1 and 1 (both terms matter at the
@@ -70,16 +117,18 @@ class QPParams:
     continuity_order : int
         Derivatives ``1..continuity_order`` are continuous at joints (default 4; module
         docstring). Must be below ``order``.
-    boundary_order : int
-        Derivatives ``1..boundary_order`` vanish at the start and the goal (default 3:
-        v = a = j = 0).
+    boundary_order : int or None
+        Derivatives ``1..boundary_order`` vanish at the start and the goal. ``None``
+        (default): ``min(4, max_boundary_order(...))`` for the number of segments being
+        solved (:func:`boundary_order_for`). An explicit value the segment count cannot
+        meet is refused when the QP is built.
     """
 
     order: int = 7
     lambda_snap: float = 1.0
     lambda_jerk: float = 1.0
     continuity_order: int = 4
-    boundary_order: int = 3
+    boundary_order: int | None = None
 
     def __post_init__(self) -> None:
         if not (isinstance(self.order, int) and 3 <= self.order <= 15):
@@ -97,19 +146,42 @@ class QPParams:
                 f"continuity_order: must be in [0, order-1] = [0, {self.order - 1}], "
                 f"got {self.continuity_order!r}"
             )
-        if not (0 <= self.boundary_order < self.order):
+        if self.boundary_order is None:
+            return
+        b = self.boundary_order
+        # however many segments: the count of free coefficients grows by n - 1 - c per
+        # segment, so with n = c + 1 it never catches up with a large boundary order
+        limit = max(max_boundary_order(self.order, self.continuity_order, m) for m in (1, 2, 1000))
+        if not (isinstance(b, int) and not isinstance(b, bool) and 0 <= b <= limit):
             raise ValueError(
-                f"boundary_order: must be in [0, {self.order - 1}], got {self.boundary_order!r}"
+                f"boundary_order: must be an integer in [0, {limit}] for order {self.order} "
+                f"with continuity order {self.continuity_order}, got {b!r}"
             )
-        if 2 + 2 * self.boundary_order > self.order + 1:
-            raise ValueError(
-                f"boundary_order {self.boundary_order}: a single segment of order {self.order} "
-                "cannot meet positions and that many zero derivatives at both ends"
-            )
+
+
+def boundary_order_for(params: QPParams, n_segments: int) -> int:
+    """The boundary order solved for ``n_segments`` segments under ``params``.
+
+    Raises
+    ------
+    ValueError
+        An explicit ``params.boundary_order`` that this many segments cannot meet (the
+        message gives the admissible range).
+    """
+    limit = max_boundary_order(params.order, params.continuity_order, n_segments)
+    if params.boundary_order is None:
+        return max(0, min(DEFAULT_BOUNDARY_ORDER, limit))
+    if params.boundary_order > limit:
+        raise ValueError(
+            f"boundary_order: {params.boundary_order} cannot be met by {n_segments} "
+            f"segment(s) of order {params.order} (allowed: 0..{max(limit, 0)}; "
+            "'auto' picks the highest up to 4)"
+        )
+    return params.boundary_order
 
 
 class QPStatus(StrEnum):
-    """Outcome of a QP solve (STYLE: solved / infeasible / inaccurate)."""
+    """Outcome of a QP solve: a return code, never an exception (``QPError`` carries it)."""
 
     SOLVED = "solved"
     INFEASIBLE = "infeasible"
@@ -174,6 +246,10 @@ class HybridQP:
         Shift subtracted from the positions.
     cost_scale : float
         ``H = cost_scale * (true Hessian of the hybrid cost in normalised coefficients)``.
+    row_kinds : list of str
+        ``position``, ``boundary`` or ``continuity<k>`` per row of ``A``.
+    boundary_order : int
+        The boundary order this QP enforces (:func:`boundary_order_for`).
     """
 
     params: QPParams
@@ -184,6 +260,7 @@ class HybridQP:
     offset: np.ndarray
     cost_scale: float
     row_kinds: list[str] = field(default_factory=list)
+    boundary_order: int = 0
 
     @property
     def n_segments(self) -> int:
@@ -257,6 +334,7 @@ def build_qp(points: np.ndarray, times: np.ndarray, params: QPParams) -> HybridQ
         raise ValueError(f"points: need {m + 1} control points for {m} segment times")
     if not (np.all(np.isfinite(T)) and np.all(T > 0)):
         raise ValueError("segment times: must be positive and finite")
+    boundary_order = boundary_order_for(params, m)
     n1 = params.order + 1
     N = m * n1
     blocks = [_segment_hessian(params, float(t)) for t in T]
@@ -286,7 +364,7 @@ def build_qp(points: np.ndarray, times: np.ndarray, params: QPParams) -> HybridQ
         add_row([(i * n1, 1.0)], shifted[i], "position")
         add_row([(i * n1 + j, v) for j, v in ones], shifted[i + 1], "position")
     # rest-to-rest: d^k/ds^k at s = 0 is k! a_k; at s = 1 it is sum_j j!/(j-k)! a_j
-    for k in range(1, params.boundary_order + 1):
+    for k in range(1, boundary_order + 1):
         add_row([(k, 1.0)], zero, "boundary")
         last = (m - 1) * n1
         entries = [(last + j, falling_factorial(j, k) / math.factorial(k)) for j in range(k, n1)]
@@ -306,7 +384,7 @@ def build_qp(points: np.ndarray, times: np.ndarray, params: QPParams) -> HybridQ
             f"QP over-constrained: {A.shape[0]} equality rows for {N} unknowns per axis "
             "(lower continuity_order or boundary_order, or raise order)"
         )
-    return HybridQP(params, T, H, A, B, offset, scale, kinds)
+    return HybridQP(params, T, H, A, B, offset, scale, kinds, boundary_order)
 
 
 @dataclass

@@ -50,16 +50,22 @@ def test_unconstrained_cuts_the_cylinder_corridor_does_not(corner):
 def test_corridor_speed_bounds_hold_at_samples(corner):
     world, env, _, cps, path = corner
     T = allocate_times(cps).segment_times_s
-    cfg = TrajectoryConfig(solver="osqp", constraints="corridor")
+    # three segments: rest up to jerk leaves 4 free coefficients per axis, up to snap only 2,
+    # too few to slow down by 10 % everywhere
+    qp3 = QPParams(boundary_order=3)
+    cfg = TrajectoryConfig(solver="osqp", constraints="corridor", qp=qp3)
     free, _, _ = solve_trajectory(cps, T, cfg, env=env, path=path)
     P, _ = free.sample(np.linspace(0, free.duration, 4000), 1)
     box = 0.9 * np.abs(P[:, 1, :]).max()  # binds: 10 % below the unbounded maximum
     vmax = box * np.sqrt(3)
     cfg_tight = TrajectoryConfig(
-        solver="osqp", constraints="corridor", limits=type(cfg.limits)(max_speed_mps=vmax)
+        solver="osqp",
+        constraints="corridor",
+        qp=qp3,
+        limits=type(cfg.limits)(max_speed_mps=vmax),
     )
     traj, _, _ = solve_trajectory(cps, T, cfg_tight, env=env, path=path)
-    qp = build_qp(cps.points, T, QPParams())
+    qp = build_qp(cps.points, T, qp3)
     cor = build_corridor(qp, cps, path, env, None, CorridorParams(), vmax, 9.81)
     G, lo, hi = cor.inequalities.G, cor.inequalities.lower, cor.inequalities.upper
     kinds = np.array(cor.inequalities.kinds)

@@ -205,3 +205,51 @@ def test_cli_infeasible_result_is_written_with_exit_1(tmp_path):
     assert data["status"] == "infeasible-dynamics"
     assert code == 1
     assert data["violations"]
+
+
+def test_cli_records_the_boundary_order_and_the_ends_are_at_rest(planned, tmp_path):
+    base = ["trajectory", "--path", str(planned / "path.json")]
+    base += ["--world", str(planned / "world.json")]
+    out = tmp_path / "auto.json"
+    main([*base, "--out", str(out)])
+    data = json.loads(out.read_text())
+    assert data["boundary_order_requested"] == "auto"
+    assert data["boundary_order"] == (4 if len(data["segment_times_s"]) > 1 else 3)
+    traj = load_trajectory(out)
+    for t in (0.0, traj.duration):
+        p, y = traj.evaluate(t)
+        np.testing.assert_allclose(p[1 : data["boundary_order"] + 1], 0.0, atol=1e-9)
+        np.testing.assert_allclose(y[1 : data["boundary_order"] + 1], 0.0, atol=1e-9)
+    out2 = tmp_path / "two.json"
+    main([*base, "--out", str(out2), "--boundary-order", "2"])
+    data2 = json.loads(out2.read_text())
+    assert data2["boundary_order"] == data2["boundary_order_requested"] == 2
+    assert np.abs(load_trajectory(out2).evaluate(0.0)[0][3]).max() > 1e-6  # jerk is free
+
+
+def test_cli_refuses_a_sample_step_that_would_fill_the_disk(planned, tmp_path, capsys):
+    out, samples = tmp_path / "t.json", tmp_path / "t.csv"
+    args = ["trajectory", "--path", str(planned / "path.json")]
+    args += ["--world", str(planned / "world.json"), "--out", str(out), "--samples", str(samples)]
+    assert main([*args, "--sample-dt", "1e-12"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--sample-dt" in err[0] and "10,000,000" in err[0]
+    assert not out.exists() and not samples.exists()
+    assert list(tmp_path.iterdir()) == []
+    # a step the pre-check cannot rule out (it knows only a lower bound of the duration,
+    # at most 1/sqrt(3) of the real one): refused after solving, still before writing
+    from uavbench.trajectory.files import MAX_SAMPLE_ROWS
+    from uavbench.trajectory.generate import duration_lower_bound
+
+    waypoints = json.loads((planned / "path.json").read_text())["waypoints"]
+    dt = 1.2 * duration_lower_bound(waypoints) / MAX_SAMPLE_ROWS
+    assert main([*args, "--sample-dt", repr(dt)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert (
+        len(err) == 1 and "--sample-dt" in err[0] and "samples for a trajectory of at" not in err[0]
+    )
+    assert list(tmp_path.iterdir()) == []
+    with pytest.raises(ValueError, match="sample-dt"):
+        from uavbench.trajectory.files import sample_count
+
+        sample_count(100.0, 1e-6)

@@ -14,6 +14,7 @@ from uavbench.trajectory.qp import (
     LinearInequalities,
     QPParams,
     QPStatus,
+    boundary_order_for,
     build_qp,
     get_backend,
 )
@@ -78,12 +79,12 @@ def _square_spline(points, T, order, cont, bnd):
 def test_lambda_jerk_zero_is_pure_minimum_snap(random_points):
     pts = random_points(np.random.default_rng(3), 8, 3)
     T = times_for(pts)
-    ours, _, _ = solve(pts, T, QPParams(lambda_snap=1.0, lambda_jerk=0.0))
+    ours, _, _ = solve(pts, T, QPParams(lambda_snap=1.0, lambda_jerk=0.0, boundary_order=3))
     ref = _square_spline(pts, T, order=7, cont=6, bnd=3)  # the min-snap optimum is C^6
     ts = np.linspace(0, ours.duration, 3000)
     np.testing.assert_allclose(ours.sample(ts, 4), ref.sample(ts, 4), rtol=0, atol=1e-6)
     # and the hybrid default differs from it (the jerk term is not inert)
-    hybrid, _, _ = solve(pts, T)
+    hybrid, _, _ = solve(pts, T, QPParams(boundary_order=3))
     assert np.max(np.abs(hybrid.sample(ts, 0) - ref.sample(ts, 0))) > 1e-3
 
 
@@ -174,3 +175,54 @@ def test_params_and_registry_validated():
         get_backend("cvxpy")
     with pytest.raises(ValueError, match="segment times"):
         build_qp(np.zeros((3, 1)), np.array([1.0, 0.0]), QPParams())
+
+
+def _end_derivatives(pp, k):
+    """k-th time derivative at the start and at the end, shape (2, d)."""
+    return np.vstack(
+        [
+            pp.evaluate_segment(0, np.array([0.0]), k),
+            pp.evaluate_segment(pp.n_segments - 1, np.array([1.0]), k),
+        ]
+    )
+
+
+@pytest.mark.parametrize(
+    "order, boundary, m, expected",
+    [
+        (7, None, 6, 4),  # the default: rest up to snap
+        (7, None, 1, 3),  # one segment of order 7 cannot also hold snap at both ends
+        (7, 2, 6, 2),
+        (5, None, 6, 2),  # quintic C^4: boundary rows beyond acceleration over-constrain
+        (9, None, 1, 4),
+        (6, None, 4, 4),
+    ],
+)
+def test_boundary_derivatives_zero_up_to_the_configured_order(
+    order, boundary, m, expected, random_points
+):
+    rng = np.random.default_rng(200 + order + m)
+    pts = random_points(rng, m, 3)
+    T = times_for(pts)
+    params = QPParams(order=order, boundary_order=boundary)
+    assert boundary_order_for(params, m) == expected
+    pp, qp, _ = solve(pts, T, params)
+    assert qp.boundary_order == expected
+    scale = [np.abs(pp.sample(np.linspace(0, pp.duration, 2001), k)).max() for k in range(6)]
+    for k in range(1, expected + 1):
+        np.testing.assert_allclose(_end_derivatives(pp, k), 0.0, atol=1e-9 * max(1.0, scale[k]))
+    # the order is exactly the configured one: the next derivative is free and not zero
+    assert np.abs(_end_derivatives(pp, expected + 1)).max() > 1e-6 * scale[expected + 1]
+    np.testing.assert_allclose(pp.sample(pp.breaks, 0)[:, 0, :], pts, atol=1e-9)
+
+
+def test_boundary_order_the_segments_cannot_meet_is_refused():
+    with pytest.raises(ValueError, match=r"boundary_order: 4 cannot be met by 1 segment"):
+        build_qp(np.array([[0.0], [5.0]]), np.array([2.0]), QPParams(boundary_order=4))
+    with pytest.raises(ValueError, match=r"boundary_order: must be an integer in \[0, 2\]"):
+        QPParams(order=5, boundary_order=4)
+    # two segments of order 7 can hold rest up to snap (a square system)
+    pp, _, _ = solve(
+        np.array([[0.0], [5.0], [7.0]]), np.array([2.0, 1.0]), QPParams(boundary_order=4)
+    )
+    np.testing.assert_allclose(_end_derivatives(pp, 4), 0.0, atol=1e-8)

@@ -64,7 +64,8 @@ def test_min_clearance_is_certified_against_dense_exact_sampling(corner_traj):
 def test_derivative_maxima_exact_vs_dense_sampling(corner_traj):
     traj, _, _ = corner_traj
     mx = derivative_maxima(traj.position)
-    ts = np.linspace(0, traj.duration, 200001)
+    # the joints too: snap is only C^0 there, and its maximum may sit on the corner
+    ts = np.union1d(np.linspace(0, traj.duration, 200001), traj.breaks)
     P, _ = traj.sample(ts, 4)
     for k in range(1, 5):
         sampled = np.linalg.norm(P[:, k, :], axis=1).max()

@@ -37,6 +37,18 @@ def _nonneg_float(text: str) -> float:
     return v
 
 
+def _boundary_order(text: str) -> str | int:
+    if text == "auto":
+        return text
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected 'auto' or an integer, got {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
+    return v
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
     from ..trajectory.generate import CONSTRAINT_MODES
     from ..trajectory.qp import BACKENDS
@@ -47,7 +59,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, metavar="FILE", help="output traj.json")
     p.add_argument("--samples", metavar="CSV", help="also write samples (t, x, y, z, yaw, d1..d4)")
     p.add_argument(
-        "--sample-dt", type=positive_float, default=0.01, help="CSV sample step, s (0.01)"
+        "--sample-dt",
+        type=positive_float,
+        default=0.01,
+        help="CSV sample step, s (0.01; at most 10 million rows are written)",
     )
     p.add_argument("--plot", metavar="PNG", help="also draw the paper's Figures 10-12")
     p.add_argument(
@@ -83,6 +98,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--order", type=int, default=7, help="polynomial order (7)")
     p.add_argument(
+        "--boundary-order",
+        type=_boundary_order,
+        default="auto",
+        metavar="auto|B",
+        help="derivatives 1..B are zero at start and goal; auto: up to snap (4) where the "
+        "order and the segment count allow it, else the highest they allow (auto)",
+    )
+    p.add_argument(
         "--max-resolve", type=int, default=10, help="bound on collision re-solve rounds (10)"
     )
 
@@ -102,8 +125,13 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from ..benchmark.collision import ExactChecker
-    from ..trajectory.files import result_to_dict, write_samples_csv
-    from ..trajectory.generate import TrajectoryConfig, generate_trajectory
+    from ..trajectory.files import result_to_dict, sample_count, write_samples_csv
+    from ..trajectory.generate import (
+        TrajectoryConfig,
+        check_path,
+        duration_lower_bound,
+        generate_trajectory,
+    )
     from ..trajectory.interpolation import clean_waypoints
     from ..trajectory.obstacles import CylinderSet, Environment
     from ..trajectory.qp import QPParams
@@ -136,9 +164,13 @@ def run(args: argparse.Namespace) -> int:
         if args.max_resolve < 0:
             raise InputError("--max-resolve: must be >= 0")
         solver = args.solver or ("osqp" if args.constraints == "corridor" else "kkt")
+        boundary = getattr(args, "boundary_order", "auto")
         config = TrajectoryConfig(
             qp=QPParams(
-                order=args.order, lambda_snap=args.lambda_snap, lambda_jerk=args.lambda_jerk
+                order=args.order,
+                lambda_snap=args.lambda_snap,
+                lambda_jerk=args.lambda_jerk,
+                boundary_order=None if boundary == "auto" else boundary,
             ),
             timing=TimingParams(speed_mps=args.speed, accel_mps2=args.accel),
             timing_mode=args.timing,
@@ -146,6 +178,9 @@ def run(args: argparse.Namespace) -> int:
             constraints=args.constraints,
             max_resolve_rounds=args.max_resolve,
         )
+        check_path(raw, config)
+        if samples is not None:  # refuse a hopeless CSV before the work
+            sample_count(duration_lower_bound(raw, config), args.sample_dt, at_least=True)
     if world.dim == 3:
         cyl_rows = [[c.x, c.y, c.radius, c.z_min, c.z_max] for c in world.cylinders]
     else:
@@ -160,6 +195,9 @@ def run(args: argparse.Namespace) -> int:
 
     env = Environment(CylinderSet(cyl_rows), world.uav_radius, world.inflation, clearance=clearance)
     result = generate_trajectory(wps, env, config)
+    if samples is not None and result.trajectory is not None:
+        with input_phase():  # the exact count, before anything is written
+            sample_count(result.trajectory.duration, args.sample_dt)
     data = result_to_dict(
         result, config, path_file=str(args.path), world=world.name, planner=path_data.get("planner")
     )
