@@ -6,8 +6,9 @@ bare ``1e-9`` in this room.
 
 from __future__ import annotations
 
-#: OSQP ``eps_abs`` and ``eps_rel``: the issue asks for tight tolerances (1e-9). With the
-#: per-segment time normalisation the problem is well scaled enough for this to converge.
+#: OSQP ``eps_abs`` and ``eps_rel``: tight (1e-9), so that an OSQP answer is as accurate
+#: as the direct solve's. With the per-segment time normalisation the problem is well
+#: scaled enough for this to converge on equality-only problems.
 OSQP_EPS = 1e-9
 #: OSQP primal/dual infeasibility tolerances (certificates), looser than OSQP_EPS on purpose:
 #: a certificate is a direction, not a solution.
@@ -19,6 +20,19 @@ OSQP_EPS_INFEASIBLE = 1e-7
 OSQP_MAX_ITER = 200_000
 #: OSQP wall-time cap, s (same consequence as the iteration cap).
 OSQP_TIME_LIMIT_S = 60.0
+
+#: Clarabel iteration cap. Measured on the corridor benchmark (10-120 segments, feasible
+#: and infeasible): 8-20 iterations; the cap only stops a pathological problem, which is
+#: then reported FAILED.
+CLARABEL_MAX_ITER = 200
+#: Clarabel wall-time cap, s (same consequence).
+CLARABEL_TIME_LIMIT_S = 60.0
+#: Clarabel settings changed from its defaults (everything else, tolerances included, is
+#: Clarabel's own). Iterative refinement of the linear solves is off: measured on the
+#: corridor benchmark, it halves the solve time (60 segments: 9.3 -> 5.2 ms CPU per solve)
+#: and changes no status, no iteration count and the hybrid cost by < 1e-9 relative; the
+#: equality residual stays below 1e-10 and every answer is re-checked anyway.
+CLARABEL_SETTINGS: dict[str, object] = {"iterative_refinement_enable": False}
 
 #: Relative residual ``|A x - b|_inf / max(1, |b|_inf)`` above which a KKT or OSQP solution
 #: is reported ``INACCURATE`` instead of ``SOLVED``: a trajectory that misses its control
@@ -32,8 +46,8 @@ INEQUALITY_VIOLATION_TOL = 1e-6
 #: waypoints and to decide whether a control point lies on the planned path.
 SAME_POINT_M = 1e-9
 
-#: Guaranteed accuracy of the minimum-clearance computation (metres). The issue asks for
-#: "exact to 1 cm"; the branch-and-bound of :func:`uavbench.trajectory.validation.min_clearance`
+#: Guaranteed accuracy of the minimum-clearance computation (metres): "exact to 1 cm" with
+#: a margin of ten; the branch-and-bound of :func:`uavbench.trajectory.validation.min_clearance`
 #: stops when its certified lower bound is within this of the best value found.
 CLEARANCE_TOL_M = 1e-3
 #: Initial time step of the clearance search is chosen so that the trajectory moves at

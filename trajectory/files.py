@@ -174,6 +174,11 @@ def result_to_dict(result: Any, config: Any, **extra: Any) -> dict[str, Any]:
         ),
         "constraints": config.constraints,
         "corridor_rows": result.corridor_rows,
+        "corridor_solve": (
+            dict(result.qp.details)
+            if config.constraints == "corridor" and result.qp is not None
+            else None
+        ),
         "resolve_rounds": result.rounds,
         "points_inserted_or_moved": result.inserted,
         "limits": dict(config.limits.__dict__),

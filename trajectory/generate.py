@@ -8,8 +8,9 @@
    never be fixed by re-solving, since the trajectory passes through it exactly; it is
    moved onto the planned path at its arc length first;
 3. time allocation (:mod:`.timing`, by mode name);
-4. the hybrid QP for x, y, z (KKT by default; OSQP, optionally with the corridor of
-   :mod:`.corridor`) and for yaw (always equality-only, same times, same backend);
+4. the hybrid QP for x, y, z (the direct KKT solve by default; with the corridor of
+   :mod:`.corridor`, lazy row generation over a backend that takes inequalities) and for
+   yaw (always equality-only, same times, same backend);
 5. validation (:mod:`.validation`). On a collision, for every offending segment the point
    of the *planned path* halfway (in arc length) between the segment's control points is
    inserted, and off-path endpoints of that segment are moved onto the path; then steps
@@ -31,8 +32,8 @@ from typing import Any
 
 import numpy as np
 
-from .constants import SAME_POINT_M
-from .corridor import CorridorParams, build_corridor
+from .constants import LIMIT_RTOL, SAME_POINT_M
+from .corridor import CorridorParams, interior_samples, refine_samples, solve_corridor
 from .interpolation import (
     ControlPoints,
     InterpolationParams,
@@ -70,7 +71,7 @@ __all__ = [
     "solve_trajectory",
 ]
 
-#: ``--constraints`` values: none (equality QP) or corridor (OSQP with inequalities).
+#: ``--constraints`` values: none (equality QP) or corridor (half-planes and dynamic bounds).
 CONSTRAINT_MODES = ("none", "corridor")
 
 
@@ -85,7 +86,8 @@ class TrajectoryConfig:
     timing_mode : str
         A key of :data:`uavbench.trajectory.timing.TIMING_MODES`.
     solver : str
-        A key of :data:`uavbench.trajectory.qp.BACKENDS`; ``corridor`` needs ``osqp``.
+        A key of :data:`uavbench.trajectory.qp.BACKENDS`; ``corridor`` needs one that
+        takes inequalities (``clarabel`` or ``osqp``).
     constraints : str
         ``none`` or ``corridor``.
     max_resolve_rounds : int
@@ -116,8 +118,12 @@ class TrajectoryConfig:
             raise ValueError(
                 f"constraints: unknown {self.constraints!r} (known: {', '.join(CONSTRAINT_MODES)})"
             )
-        if self.constraints == "corridor" and self.solver != "osqp":
-            raise ValueError("constraints corridor: needs --solver osqp (KKT has no inequalities)")
+        if self.constraints == "corridor" and not get_backend(self.solver).supports_inequalities:
+            capable = [n for n in BACKENDS if get_backend(n).supports_inequalities]
+            raise ValueError(
+                f"constraints corridor: needs a solver that takes inequalities "
+                f"({', '.join(capable)}), not {self.solver!r}"
+            )
         if not (isinstance(self.max_resolve_rounds, int) and self.max_resolve_rounds >= 0):
             raise ValueError("max_resolve_rounds: must be an integer >= 0")
 
@@ -177,39 +183,47 @@ def solve_trajectory(
     *,
     env: Environment | None = None,
     path: Polyline | None = None,
+    corridor_samples: dict[int, np.ndarray] | None = None,
 ) -> tuple[Trajectory, QPResult, int]:
     """Solve the hybrid QP through ``cps`` with segment ``times`` (no validation).
 
-    Returns the trajectory, the position QP result and the number of corridor rows.
+    ``corridor_samples``: the corridor's interior sample layout (default from the control
+    points; :func:`uavbench.trajectory.corridor.refine_samples` densifies it).
+
+    Returns the trajectory, the position QP result and the number of corridor rows kept.
     Raises :class:`QPError` when a backend does not return ``SOLVED``.
     """
     config = config or TrajectoryConfig()
     backend = get_backend(config.solver)
     qp_pos = build_qp(cps.points, times, config.qp)
-    ineq = None
     rows = 0
-    warm = None
     if config.constraints == "corridor":
         if env is None or path is None:
             raise ValueError("constraints corridor: needs the environment and the planned path")
         kkt = get_backend("kkt").solve(qp_pos)
-        X0 = _require(kkt, "position (KKT warm start)")
-        warm = X0
-        ref = PiecewisePolynomial(qp_pos.coefficients(X0), times)
-        cor = build_corridor(
+        X0 = _require(kkt, "position (unconstrained start of the corridor)")
+        sol = solve_corridor(
             qp_pos,
             cps,
             path,
             env,
-            ref,
+            backend,
+            X0,
             config.corridor,
             config.limits.max_speed_mps,
             config.limits.max_accel_mps2,
+            samples=corridor_samples,
         )
-        ineq = cor.inequalities
-        rows = ineq.n_rows
-    res_pos = backend.solve(qp_pos, ineq, warm)
-    if res_pos.status is QPStatus.INFEASIBLE and config.corridor.bound_dynamics:
+        res_pos = sol.result
+        res_pos.solve_time_s += kkt.solve_time_s
+        rows = int(sol.kept.sum())
+    else:
+        res_pos = backend.solve(qp_pos)
+    if (
+        res_pos.status is QPStatus.INFEASIBLE
+        and config.constraints == "corridor"
+        and config.corridor.bound_dynamics
+    ):
         # diagnose: is it the corridor or the speed/acceleration boxes?
         no_dyn = TrajectoryConfig(
             **{**config.__dict__, "corridor": replace(config.corridor, bound_dynamics=False)}
@@ -234,6 +248,30 @@ def solve_trajectory(
     )
     res_pos.solve_time_s += res_yaw.solve_time_s
     return traj, res_pos, rows
+
+
+#: Bound on the corridor refinements (sample doubling) of one trajectory; then the
+#: re-solve loop inserts control points like without the corridor. Three doublings put
+#: samples 6 cm apart at the default 0.5 m spacing.
+MAX_CORRIDOR_REFINEMENTS = 3
+
+
+def _between_samples(report: ValidationReport, config: TrajectoryConfig) -> list[int]:
+    """Corridor segments that fail an exact check the corridor rows model (else ``[]``).
+
+    Clearance below the UAV radius, or speed or acceleration above its limit, somewhere
+    on the segment: the rows hold at the samples, so the failure lies between them.
+    Thrust and tilt are not corridor rows; refining cannot change them.
+    """
+    if config.constraints != "corridor" or report.status is TrajectoryStatus.FEASIBLE:
+        return []
+    seg = report.maxima["segment_norm"]
+    bad = set(report.offending_segments)
+    if config.corridor.bound_dynamics:
+        lim = config.limits
+        bad |= set(np.flatnonzero(seg[1] > lim.max_speed_mps * (1 + LIMIT_RTOL)).tolist())
+        bad |= set(np.flatnonzero(seg[2] > lim.max_accel_mps2 * (1 + LIMIT_RTOL)).tolist())
+    return sorted(int(i) for i in bad)
 
 
 def _on_path(p: np.ndarray, s: float, path: Polyline) -> bool:
@@ -346,12 +384,14 @@ def generate_trajectory(
     cps, changes = _repair(cps, path, env)
     timing = get_timing(config.timing_mode)
     result = None
+    samples = None  # the corridor's sample layout; None: the default for these points
+    refinements = 0
     for rnd in range(config.max_resolve_rounds + 1):
         tres = None
         try:
             tres = timing.allocate(cps, config.timing)
             traj, qres, rows = solve_trajectory(
-                cps, tres.segment_times_s, config, env=env, path=path
+                cps, tres.segment_times_s, config, env=env, path=path, corridor_samples=samples
             )
         except (QPError, TimingError) as exc:
             qres = exc.result if isinstance(exc, QPError) else None
@@ -383,9 +423,17 @@ def generate_trajectory(
             None,
             rows,
         )
-        if report.status is not TrajectoryStatus.COLLISION or rnd == config.max_resolve_rounds:
+        if rnd == config.max_resolve_rounds:
+            break
+        bad = _between_samples(report, config) if refinements < MAX_CORRIDOR_REFINEMENTS else []
+        if bad:  # the corridor held at its samples but not between them: denser samples
+            samples = refine_samples(samples or interior_samples(cps, config.corridor), bad)
+            refinements += 1
+            continue
+        if report.status is not TrajectoryStatus.COLLISION:
             break
         cps, n = _refine(cps, report.offending_segments, path)
+        samples = None
         changes += n
         if n == 0:  # nothing left to insert: the loop cannot make progress
             break
@@ -397,5 +445,7 @@ def generate_trajectory(
     if result.trajectory is not None:
         result.extra["max_deviation_m"] = max_deviation(result.trajectory, path.distance)
     result.extra["path_length_m"] = path.length_m
+    if config.constraints == "corridor":
+        result.extra["corridor_refinements"] = refinements
     result.total_time_s = time.perf_counter() - t_start
     return result

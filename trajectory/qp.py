@@ -42,9 +42,11 @@ Backends (strategies, chosen by name in :data:`BACKENDS`, imported lazily) live 
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from enum import StrEnum
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 import scipy.sparse as sp
@@ -56,10 +58,12 @@ __all__ = [
     "DEFAULT_BOUNDARY_ORDER",
     "HybridQP",
     "LinearInequalities",
+    "QPBackend",
     "QPError",
     "QPParams",
     "QPResult",
     "QPStatus",
+    "SplineSpace",
     "boundary_order_for",
     "build_qp",
     "get_backend",
@@ -220,12 +224,26 @@ class LinearInequalities:
     def n_rows(self) -> int:
         return self.G.shape[0]
 
+    def slack(self, x: np.ndarray) -> np.ndarray:
+        """Distance of each row from its nearer bound at ``x``, shape ``(k,)`` (< 0: violated)."""
+        g = self.G @ x
+        return np.minimum(g - self.lower, self.upper - g)
+
     def violation(self, x: np.ndarray) -> float:
         """Largest violation of any row by ``x`` (0 if all hold)."""
         if self.n_rows == 0:
             return 0.0
-        g = self.G @ x
-        return float(max(np.max(self.lower - g, initial=0.0), np.max(g - self.upper, initial=0.0)))
+        return float(max(-np.min(self.slack(x)), 0.0))
+
+    def subset(self, rows: np.ndarray) -> LinearInequalities:
+        """The rows selected by a boolean mask or an index array."""
+        idx = np.flatnonzero(rows) if np.asarray(rows).dtype == bool else np.asarray(rows)
+        return LinearInequalities(
+            self.G[idx],
+            self.lower[idx],
+            self.upper[idx],
+            tuple(self.kinds[i] for i in idx) if self.kinds else (),
+        )
 
 
 @dataclass
@@ -261,6 +279,7 @@ class HybridQP:
     cost_scale: float
     row_kinds: list[str] = field(default_factory=list)
     boundary_order: int = 0
+    _spline: SplineSpace | None = field(default=None, init=False, repr=False, compare=False)
 
     @property
     def n_segments(self) -> int:
@@ -291,6 +310,17 @@ class HybridQP:
         a[:, 0, :] += self.offset
         return a
 
+    def spline_space(self) -> SplineSpace:
+        """The same QP over a B-spline basis of its C^c splines (computed once, cached)."""
+        if self._spline is None:
+            self._spline = SplineSpace.of(self)
+        return self._spline
+
+    def equality_residual(self, X: np.ndarray) -> float:
+        """``max |A x - b| / max(1, max |b|)`` over all axes for solutions ``X`` ``(N, d)``."""
+        r = self.A @ X - self.B
+        return float(np.max(np.abs(r)) / max(1.0, float(np.max(np.abs(self.B)))))
+
     def true_cost(self, a: np.ndarray) -> float:
         """Hybrid cost ``sum_axes lambda_1 int snap^2 + lambda_2 int jerk^2`` (shift-free)."""
         a = np.array(a, dtype=float)
@@ -299,15 +329,92 @@ class HybridQP:
         return float(np.sum(X * (self.H @ X))) / self.cost_scale
 
 
+@dataclass(frozen=True)
+class SplineSpace:
+    """The QP in the coordinates of a B-spline basis of its piecewise polynomials.
+
+    Every piecewise polynomial of order ``n`` that is C^c at the joints is ``a = M w`` for
+    one vector ``w`` of B-spline coefficients (knots at the joints with multiplicity
+    ``n - c``, ``n + 1`` at both ends): continuity holds by construction, and only the
+    positions at the ``m + 1`` joints and the boundary rows remain as equalities. For order
+    7 with C^4 that is ``3m + 5`` unknowns and ``m + 1 + 2b`` rows per axis instead of
+    ``8m`` and ``6m + 2b - 4``: the interior-point solver factorises a system about three
+    times smaller (measured: 2x faster per solve at 60 and 120 segments).
+
+    ``M`` maps ``w`` to the normalised coefficients of :class:`HybridQP`: B-spline values at
+    ``n + 1`` Chebyshev points inside each segment (scipy's ``BSpline.design_matrix``),
+    turned into monomial coefficients by the inverse Vandermonde matrix of those points.
+
+    Attributes
+    ----------
+    M : scipy.sparse.csr_matrix, shape (N, nb)
+    H : scipy.sparse.csc_matrix, shape (nb, nb)
+        ``M^T H M`` (same scale as :attr:`HybridQP.H`).
+    A : scipy.sparse.csc_matrix, shape (m + 1 + 2b, nb)
+    B : ndarray, shape (m + 1 + 2b, d)
+    """
+
+    M: sp.csr_matrix
+    H: sp.csc_matrix
+    A: sp.csc_matrix
+    B: np.ndarray
+    _stacked: dict[int, tuple[sp.csc_matrix, sp.csc_matrix, sp.csr_matrix]] = field(
+        default_factory=dict, repr=False, compare=False
+    )
+
+    def stacked(self, d: int) -> tuple[sp.csc_matrix, sp.csc_matrix, sp.csr_matrix]:
+        """For ``d`` axes at once: upper triangle of ``2 H``, the equality rows and the map
+        from stacked B-spline coefficients to the stacked ``x`` (computed once)."""
+        if d not in self._stacked:
+            eye = sp.identity(d, format="csc")
+            self._stacked[d] = (
+                sp.triu(sp.kron(eye, 2.0 * self.H), format="csc"),
+                sp.kron(eye, self.A, format="csc"),
+                sp.kron(eye, self.M, format="csr"),
+            )
+        return self._stacked[d]
+
+    @classmethod
+    def of(cls, qp: HybridQP) -> SplineSpace:
+        from scipy.interpolate import BSpline
+
+        n, c = qp.params.order, qp.params.continuity_order
+        T, m, n1 = qp.times, qp.n_segments, qp.n_coeffs
+        breaks = np.concatenate([[0.0], np.cumsum(T)])
+        knots = np.concatenate(
+            [np.full(n1, breaks[0]), np.repeat(breaks[1:-1], n - c), np.full(n1, breaks[-1])]
+        )
+        nodes = 0.5 - 0.5 * np.cos(np.pi * (np.arange(n1) + 0.5) / n1)
+        x = (breaks[:-1, None] + nodes[None, :] * T[:, None]).ravel()
+        values = BSpline.design_matrix(x, knots, n).tocsr()
+        vinv = np.linalg.inv(nodes[:, None] ** np.arange(n1)[None, :])
+        M = (sp.kron(sp.identity(m), sp.csr_matrix(vinv)) @ values).tocsr()
+        kinds = np.array(qp.row_kinds)
+        position = np.flatnonzero(kinds == "position")
+        # the start of every segment and the end of the last; the other ends are the
+        # next starts, which the basis makes continuous already
+        rows = np.concatenate([position[0::2], position[-1:], np.flatnonzero(kinds == "boundary")])
+        A = (qp.A[rows] @ M).tocsc()
+        return cls(M, (M.T @ qp.H @ M).tocsc(), A, qp.B[rows])
+
+
 def _segment_hessian(params: QPParams, T: float) -> np.ndarray:
     """Hybrid cost matrix of one segment in normalised coefficients, shape ``(n+1, n+1)``."""
     n = params.order
     H = np.zeros((n + 1, n + 1))
     if params.lambda_snap > 0:
-        H += params.lambda_snap * T ** (1 - 2 * 4) * cost_matrix(n, 4)
+        H += params.lambda_snap * T ** (1 - 2 * 4) * _unit_cost_matrix(n, 4)
     if params.lambda_jerk > 0:
-        H += params.lambda_jerk * T ** (1 - 2 * 3) * cost_matrix(n, 3)
+        H += params.lambda_jerk * T ** (1 - 2 * 3) * _unit_cost_matrix(n, 3)
     return H
+
+
+@functools.lru_cache(maxsize=32)
+def _unit_cost_matrix(order: int, r: int) -> np.ndarray:
+    """``cost_matrix(order, r)`` for ``T = 1``, computed once per (order, r); read-only."""
+    Q = cost_matrix(order, r)
+    Q.setflags(write=False)
+    return Q
 
 
 def build_qp(points: np.ndarray, times: np.ndarray, params: QPParams) -> HybridQP:
@@ -369,16 +476,39 @@ def build_qp(points: np.ndarray, times: np.ndarray, params: QPParams) -> HybridQ
         last = (m - 1) * n1
         entries = [(last + j, falling_factorial(j, k) / math.factorial(k)) for j in range(k, n1)]
         add_row(entries, zero, "boundary")
-    # continuity of d^k/dt^k at each joint, row scaled by Tbar^k / k!
-    for i in range(m - 1):
-        Tb = 0.5 * (T[i] + T[i + 1])
-        for k in range(1, params.continuity_order + 1):
-            f = Tb**k / math.factorial(k)
-            entries = [(i * n1 + j, falling_factorial(j, k) * f / T[i] ** k) for j in range(k, n1)]
-            entries.append(((i + 1) * n1 + k, -math.factorial(k) * f / T[i + 1] ** k))
-            add_row(entries, zero, f"continuity{k}")
-    A = sp.csr_matrix((vals, (rows, cols)), shape=(len(rhs), N))
-    B = np.array(rhs, dtype=float).reshape(len(rhs), pts.shape[1])
+    # continuity of d^k/dt^k at each joint, row scaled by Tbar^k / k!; rows ordered by
+    # joint, then k (the arrays below are that order)
+    c = params.continuity_order
+    r0 = len(rhs)
+    joints = np.arange(m - 1)
+    Tb = 0.5 * (T[:-1] + T[1:])
+    c_rows, c_cols, c_vals = [], [], []
+    for k in range(1, c + 1):
+        # scalar powers, element by element: numpy's array power takes other paths for
+        # small exponents, and these rows should not depend on how they were assembled
+        Tk = np.array([t**k for t in T])
+        f = np.array([t**k for t in Tb]) / math.factorial(k)
+        j = np.arange(k, n1)
+        ff = np.array([falling_factorial(int(v), k) for v in j])
+        row = r0 + joints * c + (k - 1)
+        c_rows += [np.repeat(row, j.size), row]
+        c_cols += [(joints[:, None] * n1 + j[None, :]).ravel(), (joints + 1) * n1 + k]
+        c_vals += [(ff[None, :] * f[:, None] / Tk[:-1, None]).ravel()]
+        c_vals += [-math.factorial(k) * f / Tk[1:]]
+    kinds += [f"continuity{k}" for _ in joints for k in range(1, c + 1)]
+    n_rows = r0 + c * (m - 1)
+    A = sp.csr_matrix(
+        (
+            np.concatenate([np.asarray(vals, dtype=float), *c_vals]),
+            (
+                np.concatenate([np.asarray(rows, dtype=int), *c_rows]),
+                np.concatenate([np.asarray(cols, dtype=int), *c_cols]),
+            ),
+        ),
+        shape=(n_rows, N),
+    )
+    B = np.zeros((n_rows, pts.shape[1]))
+    B[:r0] = np.array(rhs, dtype=float).reshape(r0, pts.shape[1])
     if A.shape[0] > N:
         raise ValueError(
             f"QP over-constrained: {A.shape[0]} equality rows for {N} unknowns per axis "
@@ -404,8 +534,10 @@ class QPResult:
     inequality_violation : float
         Largest violated inequality (0 without inequalities).
     iterations : int
-        OSQP iterations (0 for the direct solve).
+        Solver iterations (0 for the direct solve; summed over rounds for a lazy solve).
     message : str
+    details : dict
+        Backend- or formulation-specific numbers (e.g. the corridor's rows kept, rounds).
     """
 
     X: np.ndarray | None
@@ -416,17 +548,43 @@ class QPResult:
     inequality_violation: float = 0.0
     iterations: int = 0
     message: str = ""
+    details: dict[str, Any] = field(default_factory=dict)
+
+
+@runtime_checkable
+class QPBackend(Protocol):
+    """A QP backend strategy (registered by name in :data:`BACKENDS`).
+
+    ``solve`` never raises on a numerical failure: it returns a :class:`QPResult` whose
+    status says what happened (``INFEASIBLE`` only with a solver's certificate). It may
+    raise ``ValueError`` for a problem it cannot take (inequalities for a backend that
+    has ``supports_inequalities = False``).
+    """
+
+    name: str
+    supports_inequalities: bool
+
+    def solve(
+        self,
+        qp: HybridQP,
+        inequalities: LinearInequalities | None = None,
+        warm_start: np.ndarray | None = None,
+    ) -> QPResult: ...
 
 
 #: Backend name -> "module:Class" under uavbench.trajectory (imported on first use).
 BACKENDS: dict[str, str] = {
     "kkt": "qp_backends:KKTBackend",
     "osqp": "qp_backends:OSQPBackend",
+    "clarabel": "qp_backends:ClarabelBackend",
 }
 
 
-def get_backend(name: str):
+def get_backend(name: str) -> QPBackend:
     """Instantiate a QP backend strategy by name (lazy import)."""
     from .strategies import instantiate
 
-    return instantiate(BACKENDS, name, "solver: unknown QP backend")
+    backend = instantiate(BACKENDS, name, "solver: unknown QP backend")
+    if not isinstance(backend, QPBackend):
+        raise TypeError(f"solver: {BACKENDS[name]} does not implement the QPBackend protocol")
+    return backend

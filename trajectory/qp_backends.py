@@ -1,11 +1,20 @@
-"""QP backends behind one interface: a direct sparse KKT solve and OSQP.
+"""QP backends behind one interface: a direct sparse KKT solve, OSQP and Clarabel.
 
-Both take a :class:`~uavbench.trajectory.qp.HybridQP` (and OSQP optionally
-:class:`~uavbench.trajectory.qp.LinearInequalities`) and return a
-:class:`~uavbench.trajectory.qp.QPResult`; neither raises on a numerical failure — the
+Each takes a :class:`~uavbench.trajectory.qp.HybridQP` (OSQP and Clarabel optionally
+:class:`~uavbench.trajectory.qp.LinearInequalities`) and returns a
+:class:`~uavbench.trajectory.qp.QPResult`; none raises on a numerical failure — the
 status says what happened, and the caller (``generate``) treats anything but ``SOLVED``
-as an error. To add a backend: a class with ``name`` and ``solve(qp, inequalities=None,
-warm_start=None) -> QPResult``, registered in :data:`uavbench.trajectory.qp.BACKENDS`.
+as an error. The interface is the :class:`~uavbench.trajectory.qp.QPBackend` protocol;
+to add a backend, implement it and register ``"name": "module:Class"`` in
+:data:`uavbench.trajectory.qp.BACKENDS`.
+
+Which one solves what (measured, ``benchmarks/bench_trajectory.py``; ``docs/trajectory.md``):
+the equality-only QP by the direct KKT solve (exact, a few ms at 120 segments); the
+corridor by Clarabel, an interior-point solver, inside the lazy row generation of
+:mod:`uavbench.trajectory.corridor` — it reaches 1e-8 residuals in 10-20 iterations
+whatever the conditioning and proves infeasibility with a certificate in as many, where
+OSQP (ADMM) needs thousands of iterations for 1e-9 on these equality-heavy problems and
+seconds to declare infeasibility.
 """
 
 from __future__ import annotations
@@ -17,6 +26,9 @@ import numpy as np
 import scipy.sparse as sp
 
 from .constants import (
+    CLARABEL_MAX_ITER,
+    CLARABEL_SETTINGS,
+    CLARABEL_TIME_LIMIT_S,
     EQUALITY_RESIDUAL_RTOL,
     INEQUALITY_VIOLATION_TOL,
     OSQP_EPS,
@@ -26,13 +38,7 @@ from .constants import (
 )
 from .qp import HybridQP, LinearInequalities, QPResult, QPStatus
 
-__all__ = ["KKTBackend", "OSQPBackend"]
-
-
-def _equality_residual(qp: HybridQP, X: np.ndarray) -> float:
-    """``max |A x - b| / max(1, |b|)`` over all axes."""
-    r = qp.A @ X - qp.B
-    return float(np.max(np.abs(r)) / max(1.0, float(np.max(np.abs(qp.B)))))
+__all__ = ["ClarabelBackend", "KKTBackend", "OSQPBackend"]
 
 
 class KKTBackend:
@@ -45,6 +51,7 @@ class KKTBackend:
     """
 
     name = "kkt"
+    supports_inequalities = False
 
     def solve(
         self,
@@ -79,7 +86,7 @@ class KKTBackend:
         X = sol[:N]
         if not np.all(np.isfinite(sol)):
             return QPResult(None, QPStatus.FAILED, self.name, dt, message="non-finite solution")
-        res = _equality_residual(qp, X)
+        res = qp.equality_residual(X)
         # stationarity H x + A^T nu = 0, relative to the size of the terms
         nu = sol[N : N + M]
         stat = np.max(np.abs(qp.H @ X + qp.A.T @ nu))
@@ -122,6 +129,7 @@ class OSQPBackend:
     """
 
     name = "osqp"
+    supports_inequalities = True
 
     def __init__(
         self,
@@ -142,10 +150,7 @@ class OSQPBackend:
         import osqp
 
         d, N = qp.dim, qp.n_vars
-        eye = sp.identity(d, format="csc")
-        P = sp.triu(sp.kron(eye, 2.0 * qp.H), format="csc")
-        Aeq = sp.kron(eye, qp.A, format="csc")
-        beq = qp.B.T.ravel()
+        P, Aeq, beq = _stacked(qp)
         if inequalities is not None and inequalities.n_rows > 0:
             A = sp.vstack([Aeq, inequalities.G], format="csc")
             lo = np.concatenate([beq, inequalities.lower])
@@ -187,7 +192,7 @@ class OSQPBackend:
                 status = QPStatus.FAILED
             return QPResult(None, status, self.name, dt, iterations=int(res.info.iter), message=msg)
         X = np.asarray(res.x, dtype=float).reshape(d, N).T.copy()
-        eq = _equality_residual(qp, X)
+        eq = qp.equality_residual(X)
         viol = 0.0 if inequalities is None else inequalities.violation(X.T.ravel())
         if status is QPStatus.SOLVED and (
             eq > EQUALITY_RESIDUAL_RTOL or viol > INEQUALITY_VIOLATION_TOL
@@ -204,3 +209,114 @@ class OSQPBackend:
             iterations=int(res.info.iter),
             message=msg,
         )
+
+
+def _stacked(qp: HybridQP) -> tuple[sp.csc_matrix, sp.csc_matrix, np.ndarray]:
+    """Upper triangle of ``2 H`` and the equality rows on the stacked variable (all axes)."""
+    eye = sp.identity(qp.dim, format="csc")
+    P = sp.triu(sp.kron(eye, 2.0 * qp.H), format="csc")
+    Aeq = sp.kron(eye, qp.A, format="csc")
+    return P, Aeq, qp.B.T.ravel()
+
+
+class ClarabelBackend:
+    """Clarabel (interior point) over the B-spline coordinates of the QP, all axes at once.
+
+    The unknowns are the B-spline coefficients of :class:`~uavbench.trajectory.qp.SplineSpace`
+    (continuity by construction), mapped back to the stacked ``x = [a_x; a_y; a_z]`` for
+    the result and the checks. Equalities (joint positions, boundary rows) are a zero cone,
+    ``lower <= G x`` and ``G x <= upper`` rows (the finite ones) a non-negative cone.
+    Clarabel's own tolerances (1e-8 on gap and feasibility) are kept; its statuses map to
+    :class:`QPStatus` (``Solved``; ``AlmostSolved`` -> ``INACCURATE``; ``PrimalInfeasible``
+    and ``AlmostPrimalInfeasible`` -> ``INFEASIBLE``, each with a Farkas certificate;
+    anything else -> ``FAILED``), and a ``SOLVED`` answer is re-checked against
+    ``EQUALITY_RESIDUAL_RTOL`` (on all the rows of the QP, continuity included) and
+    ``INEQUALITY_VIOLATION_TOL`` like OSQP's. There is no warm start for an interior-point
+    method; ``warm_start`` is accepted and ignored.
+    """
+
+    name = "clarabel"
+    supports_inequalities = True
+
+    def __init__(
+        self,
+        max_iter: int = CLARABEL_MAX_ITER,
+        time_limit_s: float = CLARABEL_TIME_LIMIT_S,
+        **settings: object,
+    ) -> None:
+        self.max_iter = max_iter
+        self.time_limit_s = time_limit_s
+        self.settings = dict(CLARABEL_SETTINGS) | settings
+
+    def solve(
+        self,
+        qp: HybridQP,
+        inequalities: LinearInequalities | None = None,
+        warm_start: np.ndarray | None = None,
+    ) -> QPResult:
+        import clarabel
+
+        d = qp.dim
+        space = qp.spline_space()
+        P, Aeq, Ms = space.stacked(d)
+        blocks, rhs = [Aeq], [space.B.T.ravel()]
+        cones = [clarabel.ZeroConeT(Aeq.shape[0])]
+        n_ineq = 0
+        if inequalities is not None and inequalities.n_rows > 0:
+            G = sp.csr_matrix(inequalities.G @ Ms)
+            lo, hi = np.isfinite(inequalities.lower), np.isfinite(inequalities.upper)
+            blocks += [-G[lo], G[hi]]
+            rhs += [-inequalities.lower[lo], inequalities.upper[hi]]
+            n_ineq = int(lo.sum() + hi.sum())
+        if n_ineq:
+            cones.append(clarabel.NonnegativeConeT(n_ineq))
+        A = sp.vstack(blocks, format="csc")
+        settings = clarabel.DefaultSettings()
+        settings.verbose = False
+        settings.max_iter = self.max_iter
+        settings.time_limit = self.time_limit_s
+        for key, value in self.settings.items():
+            setattr(settings, key, value)
+        t0 = time.perf_counter()
+        nb = space.M.shape[1]
+        q = np.zeros(d * nb)
+        solver = clarabel.DefaultSolver(P, q, A, np.concatenate(rhs), cones, settings)
+        sol = solver.solve()
+        dt = time.perf_counter() - t0
+        name = str(sol.status)
+        status = _CLARABEL_STATUS.get(name, QPStatus.FAILED)
+        msg = f"Clarabel status {name} after {sol.iterations} iterations"
+        w = np.asarray(sol.x, dtype=float)
+        if status is QPStatus.INFEASIBLE or w.size != d * nb or not np.all(np.isfinite(w)):
+            if status is QPStatus.SOLVED:
+                status = QPStatus.FAILED
+            return QPResult(
+                None, status, self.name, dt, iterations=int(sol.iterations), message=msg
+            )
+        X = space.M @ w.reshape(d, nb).T
+        x = X.T.ravel()
+        eq = qp.equality_residual(X)
+        viol = 0.0 if inequalities is None else inequalities.violation(x)
+        if status is QPStatus.SOLVED and (
+            eq > EQUALITY_RESIDUAL_RTOL or viol > INEQUALITY_VIOLATION_TOL
+        ):
+            status = QPStatus.INACCURATE
+            msg += f"; residuals: equality {eq:.2e}, inequality {viol:.2e}"
+        return QPResult(
+            X,
+            status,
+            self.name,
+            dt,
+            equality_residual=eq,
+            inequality_violation=viol,
+            iterations=int(sol.iterations),
+            message=msg,
+        )
+
+
+_CLARABEL_STATUS = {
+    "Solved": QPStatus.SOLVED,
+    "AlmostSolved": QPStatus.INACCURATE,
+    "PrimalInfeasible": QPStatus.INFEASIBLE,
+    "AlmostPrimalInfeasible": QPStatus.INFEASIBLE,
+}

@@ -22,15 +22,16 @@ Every mode maps control points to segment times ``T_i`` (s). Modes (:data:`TIMIN
     toppra's failure return (``ParameterizationReturnCode`` other than ``Ok``, or NaN in the
     profile) raises :class:`TimingError` naming the code — never a silent fallback.
 
-To add a mode: a class with ``name`` and ``allocate(control_points, params) ->
-TimingResult``, registered in :data:`TIMING_MODES` as ``"module:Class"``.
+To add a mode: implement the :class:`TimingMode` protocol (``name`` and
+``allocate(control_points, params) -> TimingResult``) and register it in
+:data:`TIMING_MODES` as ``"module:Class"``.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -41,6 +42,7 @@ __all__ = [
     "TIMING_MODES",
     "AverageSpeedTiming",
     "TimingError",
+    "TimingMode",
     "TimingParams",
     "TimingResult",
     "ToppraTiming",
@@ -52,6 +54,19 @@ __all__ = [
 
 class TimingError(RuntimeError):
     """A timing mode could not produce segment times (e.g. toppra failed)."""
+
+
+@runtime_checkable
+class TimingMode(Protocol):
+    """A time-allocation strategy (registered by name in :data:`TIMING_MODES`).
+
+    ``allocate`` returns positive, finite segment times, one per segment of the control
+    points, or raises :class:`TimingError`; it never falls back silently to another mode.
+    """
+
+    name: str
+
+    def allocate(self, cps: ControlPoints, params: TimingParams) -> TimingResult: ...
 
 
 @dataclass(frozen=True)
@@ -250,9 +265,12 @@ TIMING_MODES: dict[str, str] = {
 }
 
 
-def get_timing(name: str):
+def get_timing(name: str) -> TimingMode:
     """Instantiate a timing strategy by name."""
-    return instantiate(TIMING_MODES, name, "timing: unknown mode")
+    mode = instantiate(TIMING_MODES, name, "timing: unknown mode")
+    if not isinstance(mode, TimingMode):
+        raise TypeError(f"timing: {TIMING_MODES[name]} does not implement the TimingMode protocol")
+    return mode
 
 
 def allocate_times(

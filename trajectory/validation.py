@@ -53,6 +53,7 @@ __all__ = [
     "lipschitz_minimum",
     "max_deviation",
     "min_clearance",
+    "segment_norm_maxima",
     "thrust_tilt_extrema",
     "validate",
 ]
@@ -146,6 +147,74 @@ def _sq_norm_poly(comp: np.ndarray) -> np.ndarray:
     return out
 
 
+def _extrema_rows(C: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_poly_extrema` of every row of ``C`` (ascending coefficients) at once.
+
+    The same candidates (endpoints, then the real roots in [0, 1] of the derivative, from
+    the eigenvalues of the same rotated companion matrices numpy's ``polyroots`` builds),
+    computed for all rows of one trimmed length by one batched eigenvalue call.
+
+    Returns
+    -------
+    vmax, smax, vmin, smin : ndarray, shape (k,)
+    """
+    C = np.atleast_2d(np.asarray(C, dtype=float))
+    k, L = C.shape
+    nonzero = C != 0.0
+    length = np.where(nonzero.any(axis=1), L - np.argmax(nonzero[:, ::-1], axis=1), 0)
+    cands = np.full((k, max(L - 2, 0) + 2), np.nan)
+    cands[:, 0], cands[:, 1] = 0.0, 1.0
+    for ln in np.unique(length):
+        if ln <= 2:
+            continue
+        rows = np.flatnonzero(length == ln)
+        dc = C[rows, 1:ln] * np.arange(1, ln)  # derivative; its last entry is non-zero
+        if ln == 3:
+            r = (-dc[:, 0] / dc[:, 1])[:, None]
+        else:
+            n = ln - 2
+            mats = np.zeros((rows.size, n, n))
+            mats[:, np.arange(1, n), np.arange(n - 1)] = 1.0
+            mats[:, :, -1] -= dc[:, :-1] / dc[:, -1:]
+            r = np.sort(np.linalg.eigvals(mats[:, ::-1, ::-1]), axis=1)
+        ok = np.abs(np.imag(r)) <= ROOT_IMAG_TOL
+        re = np.real(r)
+        ok &= (re >= 0.0) & (re <= 1.0)
+        cands[rows, 2 : 2 + r.shape[1]] = np.where(ok, re, np.nan)
+    valid = ~np.isnan(cands)
+    S = np.where(valid, cands, 0.0)
+    v = C[:, -1:] + S * 0.0  # Horner, as numpy's polyval
+    for i in range(2, L + 1):
+        v = C[:, -i : L - i + 1] + v * S
+    i_max = np.argmax(np.where(valid, v, -np.inf), axis=1)
+    i_min = np.argmin(np.where(valid, v, np.inf), axis=1)
+    rows = np.arange(k)
+    return v[rows, i_max], S[rows, i_max], v[rows, i_min], S[rows, i_min]
+
+
+def _segment_derivatives(pp: PiecewisePolynomial, k: int) -> np.ndarray:
+    """Normalised coefficients of the k-th time derivative of every segment, ``(m, n+1, d)``."""
+    return np.stack([pp.segment_derivative(i, k) for i in range(pp.n_segments)])
+
+
+def _sq_norm_rows(A: np.ndarray) -> np.ndarray:
+    """Coefficients of ``sum_d A[i, :, d]^2`` for every segment ``i``, shape ``(m, 2n+1)``."""
+    m, n1, _ = A.shape
+    out = np.zeros((m, 2 * n1 - 1))
+    for j in range(n1):
+        out[:, j : j + n1] += np.einsum("id,ijd->ij", A[:, j, :], A)
+    return out
+
+
+def segment_norm_maxima(pp: PiecewisePolynomial, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Exact maximum of ``|p^(k)|`` on every segment and where it is, shapes ``(m,)``.
+
+    Returns the maxima (units of the k-th derivative) and their normalised times ``s``.
+    """
+    vmax, smax, _, _ = _extrema_rows(_sq_norm_rows(_segment_derivatives(pp, k)))
+    return np.sqrt(np.maximum(vmax, 0.0)), smax
+
+
 @dataclass(frozen=True)
 class ExtremumResult:
     """An extremum over the trajectory: value, the time it occurs and its segment."""
@@ -153,11 +222,6 @@ class ExtremumResult:
     value: float
     time_s: float
     segment: int
-
-
-def _segment_norm_max(pp: PiecewisePolynomial, i: int, k: int) -> tuple[float, float]:
-    vmax, smax, _, _ = _poly_extrema(_sq_norm_poly(pp.segment_derivative(i, k)))
-    return math.sqrt(max(vmax, 0.0)), smax
 
 
 def derivative_maxima(pp: PiecewisePolynomial, max_order: int = 4) -> dict[str, Any]:
@@ -170,21 +234,16 @@ def derivative_maxima(pp: PiecewisePolynomial, max_order: int = 4) -> dict[str, 
         of ``max |p_d^(k)|``; ``segment_norm[k]``: array ``(m,)`` of per-segment maxima.
     """
     out: dict[str, Any] = {"norm": {}, "axis": {}, "segment_norm": {}}
+    m = pp.n_segments
     for k in range(1, max_order + 1):
-        best = ExtremumResult(-1.0, 0.0, 0)
-        seg = np.zeros(pp.n_segments)
-        axis = np.zeros(pp.dim)
-        for i in range(pp.n_segments):
-            v, s = _segment_norm_max(pp, i, k)
-            seg[i] = v
-            if v > best.value:
-                best = ExtremumResult(v, float(pp.breaks[i] + s * pp.T[i]), i)
-            c = pp.segment_derivative(i, k)
-            for d in range(pp.dim):
-                hi, _, lo, _ = _poly_extrema(c[:, d])
-                axis[d] = max(axis[d], abs(hi), abs(lo))
-        out["norm"][k] = best
-        out["axis"][k] = axis
+        seg, s = segment_norm_maxima(pp, k)
+        i = int(np.argmax(seg))  # the first segment of the largest maximum
+        out["norm"][k] = ExtremumResult(float(seg[i]), float(pp.breaks[i] + s[i] * pp.T[i]), i)
+        A = _segment_derivatives(pp, k)
+        rows = np.moveaxis(A, 2, 1).reshape(m * pp.dim, -1)  # (segment, axis) rows
+        hi, _, lo, _ = _extrema_rows(rows)
+        mag = np.maximum(np.abs(hi), np.abs(lo)).reshape(m, pp.dim)
+        out["axis"][k] = mag.max(axis=0)
         out["segment_norm"][k] = seg
     return out
 
@@ -275,9 +334,7 @@ def lipschitz_minimum(
         Also refine, per segment, until the segment's lower bound is at least
         ``threshold`` or a sample below it is found (decides which segments violate it).
     """
-    speeds = np.array([_segment_norm_max(pp, i, 1)[0] for i in range(pp.n_segments)]) * (
-        1.0 + BOUND_SAFETY
-    )
+    speeds = segment_norm_maxima(pp, 1)[0] * (1.0 + BOUND_SAFETY)
     seg_ids, s0, s1 = [], [], []
     for i in range(pp.n_segments):
         n = max(2, math.ceil(speeds[i] * pp.T[i] / sample_m))

@@ -226,3 +226,47 @@ def test_boundary_order_the_segments_cannot_meet_is_refused():
         np.array([[0.0], [5.0], [7.0]]), np.array([2.0, 1.0]), QPParams(boundary_order=4)
     )
     np.testing.assert_allclose(_end_derivatives(pp, 4), 0.0, atol=1e-8)
+
+
+@pytest.mark.parametrize("m", [1, 10, 50])
+def test_clarabel_in_the_spline_basis_matches_kkt(m, random_points):
+    """Clarabel solves in B-spline coordinates; the equality-only optimum is the KKT one."""
+    rng = np.random.default_rng(300 + m)
+    pts = random_points(rng, m, 3)
+    T = times_for(pts)
+    kkt, qp, _ = solve(pts, T, backend="kkt")
+    cla, _, res = solve(pts, T, backend="clarabel")
+    assert res.iterations > 0 and res.equality_residual < 1e-9
+    ts = np.linspace(0, kkt.duration, 4000)
+    np.testing.assert_allclose(cla.sample(ts, 4), kkt.sample(ts, 4), rtol=0, atol=1e-5)
+    # the basis spans exactly the C^c splines: its images meet every continuity row
+    space = qp.spline_space()
+    assert space.M.shape == (m * 8, 8 + 3 * (m - 1))
+    kinds = np.array(qp.row_kinds)
+    cont = np.flatnonzero(np.char.startswith(kinds.astype(str), "continuity"))
+    if cont.size:
+        assert np.abs(qp.A[cont] @ space.M).max() < 1e-8
+
+
+def test_clarabel_reports_infeasible():
+    pts = np.array([[0.0], [10.0], [12.0]])
+    qp = build_qp(pts, np.array([5.0, 1.0]), QPParams())
+    G = sp.csr_matrix(([1.0], ([0], [qp.var_index(0, 0)])), shape=(1, qp.n_vars))
+    ineq = LinearInequalities(G, np.array([1.0 - qp.offset[0]]), np.array([np.inf]), ("test",))
+    res = get_backend("clarabel").solve(qp, ineq)
+    assert res.status is QPStatus.INFEASIBLE
+    assert res.X is None
+
+
+def test_every_registered_strategy_meets_its_protocol():
+    from uavbench.trajectory.qp import BACKENDS, QPBackend
+    from uavbench.trajectory.timing import TIMING_MODES, TimingMode, get_timing
+
+    for name in BACKENDS:
+        backend = get_backend(name)
+        assert isinstance(backend, QPBackend) and backend.name == name
+    assert not get_backend("kkt").supports_inequalities
+    assert get_backend("clarabel").supports_inequalities
+    for name in TIMING_MODES:
+        mode = get_timing(name)
+        assert isinstance(mode, TimingMode) and mode.name == name

@@ -88,13 +88,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--solver",
         choices=tuple(BACKENDS),
         default=None,
-        help="QP backend (kkt; osqp with --constraints corridor)",
+        help="QP backend (default: kkt; clarabel with --constraints corridor)",
     )
     p.add_argument(
         "--constraints",
         choices=CONSTRAINT_MODES,
         default="none",
-        help="corridor: OSQP with half-plane corridor and speed/accel bounds",
+        help="corridor: half-plane corridor and speed/accel bounds, rows generated lazily",
     )
     p.add_argument("--order", type=int, default=7, help="polynomial order (7)")
     p.add_argument(
@@ -163,7 +163,7 @@ def run(args: argparse.Namespace) -> int:
             raise InputError("--path: waypoints outside the world's bounds")
         if args.max_resolve < 0:
             raise InputError("--max-resolve: must be >= 0")
-        solver = args.solver or ("osqp" if args.constraints == "corridor" else "kkt")
+        solver = args.solver or ("clarabel" if args.constraints == "corridor" else "kkt")
         boundary = getattr(args, "boundary_order", "auto")
         config = TrajectoryConfig(
             qp=QPParams(
