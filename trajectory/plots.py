@@ -162,13 +162,16 @@ def plot_summary(
 ):
     """Figures 10-12 on one page; saved to ``out`` if given. Returns the figure."""
     plt = _plt()
-    fig = plt.figure(figsize=(16, 8), constrained_layout=True)
-    gs = fig.add_gridspec(4, 3, width_ratios=[1, 1.5, 1])
+    fig = plt.figure(figsize=(17, 8), constrained_layout=True)
+    # constrained layout does not see a 3-D axes' tick and axis labels, which reach past
+    # its box: an empty spacer column keeps "z (m)" clear of the derivative labels
+    gs = fig.add_gridspec(4, 4, width_ratios=[1, 1.5, 0.12, 1])
     left = [fig.add_subplot(gs[i, 0]) for i in range(4)]
-    right = [fig.add_subplot(gs[i, 2]) for i in range(4)]
+    right = [fig.add_subplot(gs[i, 3]) for i in range(4)]
     mid = fig.add_subplot(gs[:, 1], projection="3d")
     plot_positions(traj, left)
     plot_world(traj, cylinders, path, ax=mid)
+    mid.set_box_aspect(None, zoom=0.92)
     plot_derivatives(traj, right)
     if title:
         fig.suptitle(title)
