@@ -1,7 +1,8 @@
 """Trajectory generation: planned path -> smooth, validated, time-parameterised trajectory.
 
-Paper §3.2 (adaptive distance interpolation + hybrid jerk/snap QP), SPEC §5. See
-``trajectory/README.md`` for the modules, the output formats and how to extend the room.
+Paper §3.2 (adaptive distance interpolation + hybrid jerk/snap QP). ``docs/trajectory.md``
+records every decision where the paper is silent; ``trajectory/README.md`` lists the
+modules, the output formats and how to extend the room.
 """
 
 from .files import load_trajectory, write_samples_csv

@@ -18,6 +18,10 @@
    the chord midpoint: both agree when the two control points lie on one path segment,
    but at a corner the chord midpoint may itself lie in the obstacle while the path point
    is collision-free by construction of the planner.
+   With the corridor, a segment whose exact check fails (clearance, or speed or
+   acceleration above the limit) first gets twice its corridor samples
+   (:func:`.corridor.refine_samples`): its rows hold at the samples, so the failure lies
+   between them. At most ``MAX_CORRIDOR_REFINEMENTS`` times; then points are inserted.
 
 Anything but ``SOLVED`` from a QP backend, and any timing failure (toppra), ends in
 ``SOLVER_FAILURE`` with the message; the trajectory is then ``None``.

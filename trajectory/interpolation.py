@@ -1,7 +1,8 @@
 """Yaw per waypoint and the paper's adaptive distance interpolation (§3.2.1), as pure functions.
 
 From a planned path (waypoints, start first, goal last) to the *control points* the
-trajectory passes through, each with a yaw angle. Step by step (SPEC §5):
+trajectory passes through, each with a yaw angle. Step by step (``docs/trajectory.md``,
+"Interpolation", records every reading of the paper):
 
 1. **Clean.** Consecutive duplicate waypoints (closer than ``SAME_POINT_M``) are dropped.
 2. **Yaw per waypoint.** ``psi_i = atan2(y_{i+1} - y_i, x_{i+1} - x_i)``; the last waypoint
@@ -18,11 +19,10 @@ trajectory passes through, each with a yaw angle. Step by step (SPEC §5):
    ``seg_min`` is replaced by its midpoint (the pair becomes one point). Spans are measured
    anew after every merge (the paper: "d_i is updated as the sequence changes"), repeated
    until no span is shorter. *Our decision:* spans that touch the start or the goal are
-   never merged (start and goal stay untouched; the paper is silent, SPEC §5 says "start/end
-   untouched").
+   never merged (start and goal stay untouched; the paper is silent).
 5. **Split long spans.** Every span longer than ``seg_max`` is divided into
    ``ceil(d / seg_max)`` equal parts, except the spans next to the start and the goal
-   (paper: "for flight stability"; SPEC §5).
+   (paper: "except near the starting and ending points for flight stability").
 6. **Yaw of control points.** Each control point carries the arc-length coordinate ``s`` of
    the planned path it came from (a merged point the mean of its pair, a split point the
    linear interpolation). Its yaw is the yaw of the nearest original waypoint toward the

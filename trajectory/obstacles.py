@@ -1,7 +1,7 @@
 """What this room knows about obstacles: plain cylinder data and a clearance callable.
 
-The trajectory room does not import the world or the collision checkers (STYLE: rooms meet
-through small interfaces). The root (``uavbench/commands/trajectory.py``) hands it an
+The trajectory room does not import the world or the collision checkers (rooms meet through
+small interfaces). The root (``uavbench/commands/trajectory.py``) hands it an
 :class:`Environment`: the cylinders as an ``(n, 5)`` array ``[x, y, radius, z_min, z_max]``
 (for corridor constraints and plots), the UAV radius and the planner's inflation, and
 optionally a ``clearance(p)`` callable with the collision checker's meaning — distance from
@@ -11,7 +11,8 @@ as the source of truth (the CLI passes the foundation's exact checker). Without 
 
 *Clearance in this room* is the distance from the UAV's centre to the nearest cylinder
 surface, metres; a trajectory is collision-free when it is at least ``uav_radius_m``
-everywhere (SPEC §5: the safety margin is the budget the paper spends on deviation).
+everywhere: the planner's safety margin is the budget the paper spends on deviation
+(``docs/trajectory.md``, "Validation").
 """
 
 from __future__ import annotations
