@@ -213,12 +213,12 @@ def position_solve(inst: Instance, backend_name: str):
     """The whole corridor position solve: (CorridorSolve, qp, wall time s)."""
     from uavbench.trajectory.corridor import CorridorParams, solve_corridor
     from uavbench.trajectory.qp import QPParams, build_qp, get_backend
-    from uavbench.trajectory.qp_backends import KKTBackend
 
     backend = get_backend(backend_name)
     t0 = time.perf_counter()
     qp = build_qp(inst.cps.points, inst.times, QPParams())
-    x0 = KKTBackend().solve(qp).X
+    space = qp.spline_space()  # as the pipeline does (generate.solve_trajectory)
+    x0 = space.M @ space.unconstrained((0, 1, 2))
     sol = solve_corridor(
         qp,
         inst.cps,

@@ -60,7 +60,7 @@ import scipy.sparse as sp
 
 from .constants import INEQUALITY_VIOLATION_TOL
 from .interpolation import ControlPoints, Polyline
-from .obstacles import CylinderSet, Environment
+from .obstacles import Environment
 from .polynomial import PiecewisePolynomial, falling_factorial
 from .qp import HybridQP, LinearInequalities, QPBackend, QPResult, QPStatus
 
@@ -289,11 +289,10 @@ def _near_pairs(
         cand = np.flatnonzero(np.hypot(gap[:, 0], gap[:, 1]) - cyl.radius < near_m)
         if cand.size == 0:
             continue
-        sub = CylinderSet(cyl.data[cand])
-        d = sub.distances(refs[lo : lo + chunk])
+        d = cyl.distances(refs[lo : lo + chunk], cand)
         near = d < near_m
         if extra is not None:
-            near |= sub.distances(extra[lo : lo + chunk]) < near_m
+            near |= cyl.distances(extra[lo : lo + chunk], cand) < near_m
         k, c = np.nonzero(near)
         ks.append(k + lo)
         cs.append(cand[c])
@@ -424,9 +423,11 @@ def _assemble(
         else:
             band.append(params.keep_band_rel * (hi - lo) / 2.0)
         r0 += len(lo)
+    # every block lists its entries row by row, columns ascending: CSR directly, no sort
+    counts = np.bincount(np.concatenate(rows), minlength=r0)
+    indptr = np.concatenate([[0], np.cumsum(counts)])
     G = sp.csr_matrix(
-        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-        shape=(r0, qp.dim * qp.n_vars),
+        (np.concatenate(vals), np.concatenate(cols), indptr), shape=(r0, qp.dim * qp.n_vars)
     )
     ineq = LinearInequalities(G, np.concatenate(lower), np.concatenate(upper), tuple(kinds))
     return ineq, np.concatenate(band)

@@ -204,8 +204,15 @@ def solve_trajectory(
     if config.constraints == "corridor":
         if env is None or path is None:
             raise ValueError("constraints corridor: needs the environment and the planned path")
-        kkt = get_backend("kkt").solve(qp_pos)
-        X0 = _require(kkt, "position (unconstrained start of the corridor)")
+        # the unconstrained optimum, solved in the B-spline coordinates the corridor's
+        # solver uses too (one factorisation for both)
+        t0 = time.perf_counter()
+        space = qp_pos.spline_space()
+        W0 = space.unconstrained(tuple(range(qp_pos.dim)))
+        start_s = time.perf_counter() - t0
+        if W0 is None:
+            raise QPError("position QP (unconstrained start of the corridor) is singular")
+        X0 = space.M @ W0
         sol = solve_corridor(
             qp_pos,
             cps,
@@ -219,7 +226,7 @@ def solve_trajectory(
             samples=corridor_samples,
         )
         res_pos = sol.result
-        res_pos.solve_time_s += kkt.solve_time_s
+        res_pos.solve_time_s += start_s
         rows = int(sol.kept.sum())
     else:
         res_pos = backend.solve(qp_pos)

@@ -65,14 +65,15 @@ class CylinderSet:
     def radius(self) -> np.ndarray:
         return self.data[:, 2]
 
-    def distances(self, points: np.ndarray) -> np.ndarray:
+    def distances(self, points: np.ndarray, idx: np.ndarray | None = None) -> np.ndarray:
         """Distance from each point to each cylinder surface (0 inside), shape ``(k, n)``.
 
         ``hypot(max(0, rho - r), dz)`` with ``rho`` the horizontal distance to the axis and
         ``dz`` the distance outside ``[z_min, z_max]`` (exact for solid vertical cylinders).
+        ``idx``: only these cylinders (columns in that order).
         """
         p = np.atleast_2d(np.asarray(points, dtype=float))
-        c = self.data
+        c = self.data if idx is None else self.data[idx]
         rho = np.hypot(p[:, None, 0] - c[None, :, 0], p[:, None, 1] - c[None, :, 1])
         dr = np.maximum(rho - c[None, :, 2], 0.0)
         dz = np.maximum(

@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import functools
 import math
+import warnings
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any, Protocol, runtime_checkable
@@ -358,9 +359,7 @@ class SplineSpace:
     H: sp.csc_matrix
     A: sp.csc_matrix
     B: np.ndarray
-    _stacked: dict[int, tuple[sp.csc_matrix, sp.csc_matrix, sp.csr_matrix]] = field(
-        default_factory=dict, repr=False, compare=False
-    )
+    _stacked: dict[Any, Any] = field(default_factory=dict, repr=False, compare=False)
 
     def stacked(self, d: int) -> tuple[sp.csc_matrix, sp.csc_matrix, sp.csr_matrix]:
         """For ``d`` axes at once: upper triangle of ``2 H``, the equality rows and the map
@@ -373,6 +372,29 @@ class SplineSpace:
                 sp.kron(eye, self.M, format="csr"),
             )
         return self._stacked[d]
+
+    def unconstrained(self, axes: tuple[int, ...]) -> np.ndarray | None:
+        """B-spline coefficients of the equality-only optimum of ``axes``, ``(nb, len(axes))``.
+
+        One direct solve of this space's KKT system (factorised once); None if singular.
+        """
+        if "kkt" not in self._stacked:
+            from scipy.sparse.linalg import splu
+
+            nb = self.M.shape[1]
+            K = sp.bmat([[2.0 * self.H, self.A.T], [self.A, None]], format="csc")
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("error", sp.linalg.MatrixRankWarning)
+                    self._stacked["kkt"] = (splu(K), nb)
+            except (RuntimeError, sp.linalg.MatrixRankWarning):
+                self._stacked["kkt"] = (None, nb)
+        lu, nb = self._stacked["kkt"]
+        if lu is None:
+            return None
+        rhs = np.vstack([np.zeros((nb, len(axes))), self.B[:, list(axes)]])
+        sol = lu.solve(rhs)[:nb]
+        return sol if np.all(np.isfinite(sol)) else None
 
     @classmethod
     def of(cls, qp: HybridQP) -> SplineSpace:

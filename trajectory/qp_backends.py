@@ -36,7 +36,7 @@ from .constants import (
     OSQP_MAX_ITER,
     OSQP_TIME_LIMIT_S,
 )
-from .qp import HybridQP, LinearInequalities, QPResult, QPStatus
+from .qp import HybridQP, LinearInequalities, QPResult, QPStatus, SplineSpace
 
 __all__ = ["ClarabelBackend", "KKTBackend", "OSQPBackend"]
 
@@ -254,46 +254,34 @@ class ClarabelBackend:
         inequalities: LinearInequalities | None = None,
         warm_start: np.ndarray | None = None,
     ) -> QPResult:
-        import clarabel
-
-        d = qp.dim
+        d, N = qp.dim, qp.n_vars
         space = qp.spline_space()
-        P, Aeq, Ms = space.stacked(d)
-        blocks, rhs = [Aeq], [space.B.T.ravel()]
-        cones = [clarabel.ZeroConeT(Aeq.shape[0])]
-        n_ineq = 0
-        if inequalities is not None and inequalities.n_rows > 0:
-            G = sp.csr_matrix(inequalities.G @ Ms)
-            lo, hi = np.isfinite(inequalities.lower), np.isfinite(inequalities.upper)
-            blocks += [-G[lo], G[hi]]
-            rhs += [-inequalities.lower[lo], inequalities.upper[hi]]
-            n_ineq = int(lo.sum() + hi.sum())
-        if n_ineq:
-            cones.append(clarabel.NonnegativeConeT(n_ineq))
-        A = sp.vstack(blocks, format="csc")
-        settings = clarabel.DefaultSettings()
-        settings.verbose = False
-        settings.max_iter = self.max_iter
-        settings.time_limit = self.time_limit_s
-        for key, value in self.settings.items():
-            setattr(settings, key, value)
-        t0 = time.perf_counter()
         nb = space.M.shape[1]
-        q = np.zeros(d * nb)
-        solver = clarabel.DefaultSolver(P, q, A, np.concatenate(rhs), cones, settings)
-        sol = solver.solve()
+        t0 = time.perf_counter()
+        W = np.zeros((nb, d))
+        iterations, messages = 0, []
+        status = QPStatus.SOLVED
+        for axes, rows in _axis_groups(inequalities, d, N):
+            if rows.size == 0:  # no row touches these axes: the direct solve is exact
+                Wg = space.unconstrained(axes)
+                if Wg is None:
+                    status = QPStatus.FAILED
+                    messages.append(f"axes {list(axes)}: singular equality system")
+                    break
+            else:
+                Wg, group_status, it, msg = self._solve_group(space, inequalities, rows, axes, N)
+                iterations += it
+                messages.append(f"axes {list(axes)}: {msg}")
+                if group_status is not QPStatus.SOLVED:
+                    status = group_status
+                if Wg is None:
+                    break
+            W[:, list(axes)] = Wg
         dt = time.perf_counter() - t0
-        name = str(sol.status)
-        status = _CLARABEL_STATUS.get(name, QPStatus.FAILED)
-        msg = f"Clarabel status {name} after {sol.iterations} iterations"
-        w = np.asarray(sol.x, dtype=float)
-        if status is QPStatus.INFEASIBLE or w.size != d * nb or not np.all(np.isfinite(w)):
-            if status is QPStatus.SOLVED:
-                status = QPStatus.FAILED
-            return QPResult(
-                None, status, self.name, dt, iterations=int(sol.iterations), message=msg
-            )
-        X = space.M @ w.reshape(d, nb).T
+        msg = "; ".join(messages) if messages else "direct solve (no rows)"
+        if status in (QPStatus.INFEASIBLE, QPStatus.FAILED):
+            return QPResult(None, status, self.name, dt, iterations=iterations, message=msg)
+        X = space.M @ W
         x = X.T.ravel()
         eq = qp.equality_residual(X)
         viol = 0.0 if inequalities is None else inequalities.violation(x)
@@ -309,9 +297,86 @@ class ClarabelBackend:
             dt,
             equality_residual=eq,
             inequality_violation=viol,
-            iterations=int(sol.iterations),
+            iterations=iterations,
             message=msg,
         )
+
+    def _solve_group(
+        self,
+        space: SplineSpace,
+        inequalities: LinearInequalities,
+        rows: np.ndarray,
+        axes: tuple[int, ...],
+        N: int,
+    ) -> tuple[np.ndarray | None, QPStatus, int, str]:
+        """Clarabel on the axes ``axes`` and the rows ``rows`` that touch only them."""
+        import clarabel
+
+        g = len(axes)
+        P, Aeq, Ms = space.stacked(g)
+        cols = np.concatenate([np.arange(a * N, (a + 1) * N) for a in axes])
+        G = sp.csr_matrix(inequalities.G[rows][:, cols] @ Ms)
+        lower, upper = inequalities.lower[rows], inequalities.upper[rows]
+        lo, hi = np.isfinite(lower), np.isfinite(upper)
+        A = sp.vstack([Aeq, -G[lo], G[hi]], format="csc")
+        b = np.concatenate([space.B[:, list(axes)].T.ravel(), -lower[lo], upper[hi]])
+        cones = [clarabel.ZeroConeT(Aeq.shape[0])]
+        if lo.sum() + hi.sum():
+            cones.append(clarabel.NonnegativeConeT(int(lo.sum() + hi.sum())))
+        settings = clarabel.DefaultSettings()
+        settings.verbose = False
+        settings.max_iter = self.max_iter
+        settings.time_limit = self.time_limit_s
+        for key, value in self.settings.items():
+            setattr(settings, key, value)
+        nb = space.M.shape[1]
+        sol = clarabel.DefaultSolver(P, np.zeros(g * nb), A, b, cones, settings).solve()
+        name = str(sol.status)
+        status = _CLARABEL_STATUS.get(name, QPStatus.FAILED)
+        msg = f"Clarabel status {name} after {sol.iterations} iterations"
+        w = np.asarray(sol.x, dtype=float)
+        if status is QPStatus.INFEASIBLE or w.size != g * nb or not np.all(np.isfinite(w)):
+            return None, QPStatus.FAILED if status is QPStatus.SOLVED else status, 0, msg
+        return w.reshape(g, nb).T, status, int(sol.iterations), msg
+
+
+def _axis_groups(
+    inequalities: LinearInequalities | None, d: int, N: int
+) -> list[tuple[tuple[int, ...], np.ndarray]]:
+    """Axes that rows couple, and the rows of each group: ``[(axes, row indices), ...]``.
+
+    The equality rows never couple axes; a half-plane couples the axes of its normal (x and
+    y beside a vertical cylinder), a speed or acceleration box none. Axes in different
+    groups are separate QPs, solved separately (smaller systems, the same optimum).
+    """
+    if inequalities is None or inequalities.n_rows == 0:
+        return [((a,), np.zeros(0, dtype=int)) for a in range(d)]
+    G = sp.csr_matrix(inequalities.G)
+    counts = np.diff(G.indptr)
+    mask = np.zeros(G.shape[0], dtype=np.int64)  # bit a set: the row touches axis a
+    nonempty = counts > 0
+    bits = np.left_shift(1, G.indices // N).astype(np.int64)
+    mask[nonempty] = np.bitwise_or.reduceat(bits, G.indptr[:-1][nonempty])
+    mask[~nonempty] = 1  # an empty row (constant) goes with the first axis
+    parent = list(range(d))
+
+    def root(a: int) -> int:
+        while parent[a] != a:
+            a = parent[a]
+        return a
+
+    for m in np.unique(mask).tolist():
+        axes = [a for a in range(d) if m >> a & 1]
+        for a in axes[1:]:
+            ra, rb = root(a), root(axes[0])
+            if ra != rb:
+                parent[ra] = rb
+    groups: dict[int, list[int]] = {}
+    for a in range(d):
+        groups.setdefault(root(a), []).append(a)
+    lowest = np.array([next((a for a in range(d) if m >> a & 1), 0) for m in range(1 << d)])
+    row_root = np.array([root(a) for a in range(d)])[lowest[mask]]
+    return [(tuple(axes), np.flatnonzero(row_root == key)) for key, axes in groups.items()]
 
 
 _CLARABEL_STATUS = {

@@ -235,9 +235,17 @@ def test_clarabel_in_the_spline_basis_matches_kkt(m, random_points):
     pts = random_points(rng, m, 3)
     T = times_for(pts)
     kkt, qp, _ = solve(pts, T, backend="kkt")
-    cla, _, res = solve(pts, T, backend="clarabel")
-    assert res.iterations > 0 and res.equality_residual < 1e-9
+    direct, _, res = solve(pts, T, backend="clarabel")  # no rows: the spline-space solve
+    assert res.iterations == 0 and res.equality_residual < 1e-9
     ts = np.linspace(0, kkt.duration, 4000)
+    np.testing.assert_allclose(direct.sample(ts, 4), kkt.sample(ts, 4), rtol=0, atol=1e-7)
+    # a row coupling the three axes that never binds: the interior-point path, same optimum
+    row = np.zeros(3 * qp.n_vars)
+    row[[qp.var_index(0, 1, a) for a in range(3)]] = 1.0
+    loose = LinearInequalities(sp.csr_matrix(row), np.array([-1e6]), np.array([1e6]), ("test",))
+    res = get_backend("clarabel").solve(qp, loose)
+    assert res.status is QPStatus.SOLVED and res.iterations > 0, res.message
+    cla = PiecewisePolynomial(qp.coefficients(res.X), T)
     np.testing.assert_allclose(cla.sample(ts, 4), kkt.sample(ts, 4), rtol=0, atol=1e-5)
     # the basis spans exactly the C^c splines: its images meet every continuity row
     space = qp.spline_space()
@@ -270,3 +278,22 @@ def test_every_registered_strategy_meets_its_protocol():
     for name in TIMING_MODES:
         mode = get_timing(name)
         assert isinstance(mode, TimingMode) and mode.name == name
+
+
+def test_axes_coupled_by_rows_are_solved_together_and_the_others_apart():
+    from uavbench.trajectory.qp_backends import _axis_groups
+
+    N = 8
+    G = sp.csr_matrix(
+        np.array(
+            [
+                [1.0] + [0.0] * (N - 1) + [2.0] + [0.0] * (2 * N - 1),  # x and y
+                [0.0] * (2 * N) + [1.0] + [0.0] * (N - 1),  # z alone
+                [0.0] * N + [1.0] + [0.0] * (2 * N - 1),  # y alone
+            ]
+        )
+    )
+    ineq = LinearInequalities(G, np.zeros(3), np.ones(3), ("a", "b", "c"))
+    groups = {axes: rows.tolist() for axes, rows in _axis_groups(ineq, 3, N)}
+    assert groups == {(0, 1): [0, 2], (2,): [1]}
+    assert {axes for axes, _ in _axis_groups(None, 3, N)} == {(0,), (1,), (2,)}
