@@ -253,3 +253,21 @@ def test_cli_refuses_a_sample_step_that_would_fill_the_disk(planned, tmp_path, c
         from uavbench.trajectory.files import sample_count
 
         sample_count(100.0, 1e-6)
+
+
+def test_cli_refuses_a_boundary_order_the_path_cannot_meet(planned, tmp_path, capsys):
+    out = tmp_path / "t.json"
+    base = ["trajectory", "--world", str(planned / "world.json"), "--out", str(out)]
+    straight = tmp_path / "straight.json"  # one segment: order 7 holds rest up to jerk only
+    straight.write_text(json.dumps({"waypoints": [[10, 10, 5], [10, 10, 25]]}))
+    assert main([*base, "--path", str(straight), "--boundary-order", "4"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "boundary_order: 4 cannot be met by 1 segment" in err[0]
+    assert main([*base, "--path", str(planned / "path.json"), "--boundary-order", "7"]) == 2
+    assert "boundary_order: must be an integer in [0, 6]" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        main([*base, "--path", str(planned / "path.json"), "--boundary-order", "-1"])
+    assert exc.value.code == 2
+    assert not out.exists()
+    assert main([*base, "--path", str(straight)]) == 0  # auto: rest up to jerk, feasible
+    assert json.loads(out.read_text())["boundary_order"] == 3

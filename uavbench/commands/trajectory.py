@@ -19,6 +19,7 @@ from ..errors import InputError, input_phase
 from ._common import (
     add_world_arguments,
     check_writable,
+    nonneg_int,
     positive_float,
     world_from_args,
     write_json,
@@ -38,15 +39,7 @@ def _nonneg_float(text: str) -> float:
 
 
 def _boundary_order(text: str) -> str | int:
-    if text == "auto":
-        return text
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected 'auto' or an integer, got {text!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
-    return v
+    return text if text == "auto" else nonneg_int(text)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
