@@ -1,7 +1,7 @@
 """What this room knows about obstacles: plain cylinder data and a clearance callable.
 
-The trajectory room does not import the world or the collision checkers (STYLE: rooms meet
-through small interfaces). The root (``uavbench/commands/trajectory.py``) hands it an
+The trajectory room does not import the world or the collision checkers (rooms meet through
+small interfaces). The root (``uavbench/commands/trajectory.py``) hands it an
 :class:`Environment`: the cylinders as an ``(n, 5)`` array ``[x, y, radius, z_min, z_max]``
 (for corridor constraints and plots), the UAV radius and the planner's inflation, and
 optionally a ``clearance(p)`` callable with the collision checker's meaning — distance from
@@ -11,7 +11,8 @@ as the source of truth (the CLI passes the foundation's exact checker). Without 
 
 *Clearance in this room* is the distance from the UAV's centre to the nearest cylinder
 surface, metres; a trajectory is collision-free when it is at least ``uav_radius_m``
-everywhere (SPEC §5: the safety margin is the budget the paper spends on deviation).
+everywhere: the planner's safety margin is the budget the paper spends on deviation
+(``docs/trajectory.md``, "Validation").
 """
 
 from __future__ import annotations
@@ -64,14 +65,15 @@ class CylinderSet:
     def radius(self) -> np.ndarray:
         return self.data[:, 2]
 
-    def distances(self, points: np.ndarray) -> np.ndarray:
+    def distances(self, points: np.ndarray, idx: np.ndarray | None = None) -> np.ndarray:
         """Distance from each point to each cylinder surface (0 inside), shape ``(k, n)``.
 
         ``hypot(max(0, rho - r), dz)`` with ``rho`` the horizontal distance to the axis and
         ``dz`` the distance outside ``[z_min, z_max]`` (exact for solid vertical cylinders).
+        ``idx``: only these cylinders (columns in that order).
         """
         p = np.atleast_2d(np.asarray(points, dtype=float))
-        c = self.data
+        c = self.data if idx is None else self.data[idx]
         rho = np.hypot(p[:, None, 0] - c[None, :, 0], p[:, None, 1] - c[None, :, 1])
         dr = np.maximum(rho - c[None, :, 2], 0.0)
         dz = np.maximum(

@@ -1,11 +1,20 @@
-"""QP backends behind one interface: a direct sparse KKT solve and OSQP.
+"""QP backends behind one interface: a direct sparse KKT solve, OSQP and Clarabel.
 
-Both take a :class:`~uavbench.trajectory.qp.HybridQP` (and OSQP optionally
-:class:`~uavbench.trajectory.qp.LinearInequalities`) and return a
-:class:`~uavbench.trajectory.qp.QPResult`; neither raises on a numerical failure — the
+Each takes a :class:`~uavbench.trajectory.qp.HybridQP` (OSQP and Clarabel optionally
+:class:`~uavbench.trajectory.qp.LinearInequalities`) and returns a
+:class:`~uavbench.trajectory.qp.QPResult`; none raises on a numerical failure — the
 status says what happened, and the caller (``generate``) treats anything but ``SOLVED``
-as an error. To add a backend: a class with ``name`` and ``solve(qp, inequalities=None,
-warm_start=None) -> QPResult``, registered in :data:`uavbench.trajectory.qp.BACKENDS`.
+as an error. The interface is the :class:`~uavbench.trajectory.qp.QPBackend` protocol;
+to add a backend, implement it and register ``"name": "module:Class"`` in
+:data:`uavbench.trajectory.qp.BACKENDS`.
+
+Which one solves what (measured, ``benchmarks/bench_trajectory.py``; ``docs/trajectory.md``):
+the equality-only QP by the direct KKT solve (exact, a few ms at 120 segments); the
+corridor by Clarabel, an interior-point solver, inside the lazy row generation of
+:mod:`uavbench.trajectory.corridor` — it reaches 1e-8 residuals in 10-20 iterations
+whatever the conditioning and proves infeasibility with a certificate in as many, where
+OSQP (ADMM) needs thousands of iterations for 1e-9 on these equality-heavy problems and
+seconds to declare infeasibility.
 """
 
 from __future__ import annotations
@@ -17,6 +26,9 @@ import numpy as np
 import scipy.sparse as sp
 
 from .constants import (
+    CLARABEL_MAX_ITER,
+    CLARABEL_SETTINGS,
+    CLARABEL_TIME_LIMIT_S,
     EQUALITY_RESIDUAL_RTOL,
     INEQUALITY_VIOLATION_TOL,
     OSQP_EPS,
@@ -24,15 +36,9 @@ from .constants import (
     OSQP_MAX_ITER,
     OSQP_TIME_LIMIT_S,
 )
-from .qp import HybridQP, LinearInequalities, QPResult, QPStatus
+from .qp import HybridQP, LinearInequalities, QPResult, QPStatus, SplineSpace
 
-__all__ = ["KKTBackend", "OSQPBackend"]
-
-
-def _equality_residual(qp: HybridQP, X: np.ndarray) -> float:
-    """``max |A x - b| / max(1, |b|)`` over all axes."""
-    r = qp.A @ X - qp.B
-    return float(np.max(np.abs(r)) / max(1.0, float(np.max(np.abs(qp.B)))))
+__all__ = ["ClarabelBackend", "KKTBackend", "OSQPBackend"]
 
 
 class KKTBackend:
@@ -45,6 +51,7 @@ class KKTBackend:
     """
 
     name = "kkt"
+    supports_inequalities = False
 
     def solve(
         self,
@@ -79,7 +86,7 @@ class KKTBackend:
         X = sol[:N]
         if not np.all(np.isfinite(sol)):
             return QPResult(None, QPStatus.FAILED, self.name, dt, message="non-finite solution")
-        res = _equality_residual(qp, X)
+        res = qp.equality_residual(X)
         # stationarity H x + A^T nu = 0, relative to the size of the terms
         nu = sol[N : N + M]
         stat = np.max(np.abs(qp.H @ X + qp.A.T @ nu))
@@ -122,6 +129,7 @@ class OSQPBackend:
     """
 
     name = "osqp"
+    supports_inequalities = True
 
     def __init__(
         self,
@@ -142,10 +150,7 @@ class OSQPBackend:
         import osqp
 
         d, N = qp.dim, qp.n_vars
-        eye = sp.identity(d, format="csc")
-        P = sp.triu(sp.kron(eye, 2.0 * qp.H), format="csc")
-        Aeq = sp.kron(eye, qp.A, format="csc")
-        beq = qp.B.T.ravel()
+        P, Aeq, beq = _stacked(qp)
         if inequalities is not None and inequalities.n_rows > 0:
             A = sp.vstack([Aeq, inequalities.G], format="csc")
             lo = np.concatenate([beq, inequalities.lower])
@@ -187,7 +192,7 @@ class OSQPBackend:
                 status = QPStatus.FAILED
             return QPResult(None, status, self.name, dt, iterations=int(res.info.iter), message=msg)
         X = np.asarray(res.x, dtype=float).reshape(d, N).T.copy()
-        eq = _equality_residual(qp, X)
+        eq = qp.equality_residual(X)
         viol = 0.0 if inequalities is None else inequalities.violation(X.T.ravel())
         if status is QPStatus.SOLVED and (
             eq > EQUALITY_RESIDUAL_RTOL or viol > INEQUALITY_VIOLATION_TOL
@@ -204,3 +209,179 @@ class OSQPBackend:
             iterations=int(res.info.iter),
             message=msg,
         )
+
+
+def _stacked(qp: HybridQP) -> tuple[sp.csc_matrix, sp.csc_matrix, np.ndarray]:
+    """Upper triangle of ``2 H`` and the equality rows on the stacked variable (all axes)."""
+    eye = sp.identity(qp.dim, format="csc")
+    P = sp.triu(sp.kron(eye, 2.0 * qp.H), format="csc")
+    Aeq = sp.kron(eye, qp.A, format="csc")
+    return P, Aeq, qp.B.T.ravel()
+
+
+class ClarabelBackend:
+    """Clarabel (interior point) over the B-spline coordinates of the QP, all axes at once.
+
+    The unknowns are the B-spline coefficients of :class:`~uavbench.trajectory.qp.SplineSpace`
+    (continuity by construction), mapped back to the stacked ``x = [a_x; a_y; a_z]`` for
+    the result and the checks. Equalities (joint positions, boundary rows) are a zero cone,
+    ``lower <= G x`` and ``G x <= upper`` rows (the finite ones) a non-negative cone.
+    Clarabel's own tolerances (1e-8 on gap and feasibility) are kept; its statuses map to
+    :class:`QPStatus` (``Solved``; ``AlmostSolved`` -> ``INACCURATE``; ``PrimalInfeasible``
+    and ``AlmostPrimalInfeasible`` -> ``INFEASIBLE``, each with a Farkas certificate;
+    anything else -> ``FAILED``), and a ``SOLVED`` answer is re-checked against
+    ``EQUALITY_RESIDUAL_RTOL`` (on all the rows of the QP, continuity included) and
+    ``INEQUALITY_VIOLATION_TOL`` like OSQP's. There is no warm start for an interior-point
+    method; ``warm_start`` is accepted and ignored.
+    """
+
+    name = "clarabel"
+    supports_inequalities = True
+
+    def __init__(
+        self,
+        max_iter: int = CLARABEL_MAX_ITER,
+        time_limit_s: float = CLARABEL_TIME_LIMIT_S,
+        **settings: object,
+    ) -> None:
+        self.max_iter = max_iter
+        self.time_limit_s = time_limit_s
+        self.settings = dict(CLARABEL_SETTINGS) | settings
+
+    def solve(
+        self,
+        qp: HybridQP,
+        inequalities: LinearInequalities | None = None,
+        warm_start: np.ndarray | None = None,
+    ) -> QPResult:
+        d, N = qp.dim, qp.n_vars
+        space = qp.spline_space()
+        nb = space.M.shape[1]
+        t0 = time.perf_counter()
+        W = np.zeros((nb, d))
+        iterations, messages = 0, []
+        status = QPStatus.SOLVED
+        for axes, rows in _axis_groups(inequalities, d, N):
+            if rows.size == 0:  # no row touches these axes: the direct solve is exact
+                Wg = space.unconstrained(axes)
+                if Wg is None:
+                    status = QPStatus.FAILED
+                    messages.append(f"axes {list(axes)}: singular equality system")
+                    break
+            else:
+                Wg, group_status, it, msg = self._solve_group(space, inequalities, rows, axes, N)
+                iterations += it
+                messages.append(f"axes {list(axes)}: {msg}")
+                if group_status is not QPStatus.SOLVED:
+                    status = group_status
+                if Wg is None:
+                    break
+            W[:, list(axes)] = Wg
+        dt = time.perf_counter() - t0
+        msg = "; ".join(messages) if messages else "direct solve (no rows)"
+        if status in (QPStatus.INFEASIBLE, QPStatus.FAILED):
+            return QPResult(None, status, self.name, dt, iterations=iterations, message=msg)
+        X = space.M @ W
+        x = X.T.ravel()
+        eq = qp.equality_residual(X)
+        viol = 0.0 if inequalities is None else inequalities.violation(x)
+        if status is QPStatus.SOLVED and (
+            eq > EQUALITY_RESIDUAL_RTOL or viol > INEQUALITY_VIOLATION_TOL
+        ):
+            status = QPStatus.INACCURATE
+            msg += f"; residuals: equality {eq:.2e}, inequality {viol:.2e}"
+        return QPResult(
+            X,
+            status,
+            self.name,
+            dt,
+            equality_residual=eq,
+            inequality_violation=viol,
+            iterations=iterations,
+            message=msg,
+        )
+
+    def _solve_group(
+        self,
+        space: SplineSpace,
+        inequalities: LinearInequalities,
+        rows: np.ndarray,
+        axes: tuple[int, ...],
+        N: int,
+    ) -> tuple[np.ndarray | None, QPStatus, int, str]:
+        """Clarabel on the axes ``axes`` and the rows ``rows`` that touch only them."""
+        import clarabel
+
+        g = len(axes)
+        P, Aeq, Ms = space.stacked(g)
+        cols = np.concatenate([np.arange(a * N, (a + 1) * N) for a in axes])
+        G = sp.csr_matrix(inequalities.G[rows][:, cols] @ Ms)
+        lower, upper = inequalities.lower[rows], inequalities.upper[rows]
+        lo, hi = np.isfinite(lower), np.isfinite(upper)
+        A = sp.vstack([Aeq, -G[lo], G[hi]], format="csc")
+        b = np.concatenate([space.B[:, list(axes)].T.ravel(), -lower[lo], upper[hi]])
+        cones = [clarabel.ZeroConeT(Aeq.shape[0])]
+        if lo.sum() + hi.sum():
+            cones.append(clarabel.NonnegativeConeT(int(lo.sum() + hi.sum())))
+        settings = clarabel.DefaultSettings()
+        settings.verbose = False
+        settings.max_iter = self.max_iter
+        settings.time_limit = self.time_limit_s
+        for key, value in self.settings.items():
+            setattr(settings, key, value)
+        nb = space.M.shape[1]
+        sol = clarabel.DefaultSolver(P, np.zeros(g * nb), A, b, cones, settings).solve()
+        name = str(sol.status)
+        status = _CLARABEL_STATUS.get(name, QPStatus.FAILED)
+        msg = f"Clarabel status {name} after {sol.iterations} iterations"
+        w = np.asarray(sol.x, dtype=float)
+        if status is QPStatus.INFEASIBLE or w.size != g * nb or not np.all(np.isfinite(w)):
+            return None, QPStatus.FAILED if status is QPStatus.SOLVED else status, 0, msg
+        return w.reshape(g, nb).T, status, int(sol.iterations), msg
+
+
+def _axis_groups(
+    inequalities: LinearInequalities | None, d: int, N: int
+) -> list[tuple[tuple[int, ...], np.ndarray]]:
+    """Axes that rows couple, and the rows of each group: ``[(axes, row indices), ...]``.
+
+    The equality rows never couple axes; a half-plane couples the axes of its normal (x and
+    y beside a vertical cylinder), a speed or acceleration box none. Axes in different
+    groups are separate QPs, solved separately (smaller systems, the same optimum).
+    """
+    if inequalities is None or inequalities.n_rows == 0:
+        return [((a,), np.zeros(0, dtype=int)) for a in range(d)]
+    G = sp.csr_matrix(inequalities.G)
+    counts = np.diff(G.indptr)
+    mask = np.zeros(G.shape[0], dtype=np.int64)  # bit a set: the row touches axis a
+    nonempty = counts > 0
+    bits = np.left_shift(1, G.indices // N).astype(np.int64)
+    mask[nonempty] = np.bitwise_or.reduceat(bits, G.indptr[:-1][nonempty])
+    mask[~nonempty] = 1  # an empty row (constant) goes with the first axis
+    parent = list(range(d))
+
+    def root(a: int) -> int:
+        while parent[a] != a:
+            a = parent[a]
+        return a
+
+    for m in np.unique(mask).tolist():
+        axes = [a for a in range(d) if m >> a & 1]
+        for a in axes[1:]:
+            ra, rb = root(a), root(axes[0])
+            if ra != rb:
+                parent[ra] = rb
+    groups: dict[int, list[int]] = {}
+    for a in range(d):
+        groups.setdefault(root(a), []).append(a)
+    lowest = np.array([next((a for a in range(d) if m >> a & 1), 0) for m in range(1 << d)])
+    row_root = np.array([root(a) for a in range(d)])[lowest[mask]]
+    return [(tuple(axes), np.flatnonzero(row_root == key)) for key, axes in groups.items()]
+
+
+_CLARABEL_STATUS = {
+    "Solved": QPStatus.SOLVED,
+    "AlmostSolved": QPStatus.INACCURATE,
+    "PrimalInfeasible": QPStatus.INFEASIBLE,
+    "AlmostPrimalInfeasible": QPStatus.INFEASIBLE,
+}

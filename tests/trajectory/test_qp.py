@@ -14,6 +14,7 @@ from uavbench.trajectory.qp import (
     LinearInequalities,
     QPParams,
     QPStatus,
+    boundary_order_for,
     build_qp,
     get_backend,
 )
@@ -78,12 +79,12 @@ def _square_spline(points, T, order, cont, bnd):
 def test_lambda_jerk_zero_is_pure_minimum_snap(random_points):
     pts = random_points(np.random.default_rng(3), 8, 3)
     T = times_for(pts)
-    ours, _, _ = solve(pts, T, QPParams(lambda_snap=1.0, lambda_jerk=0.0))
+    ours, _, _ = solve(pts, T, QPParams(lambda_snap=1.0, lambda_jerk=0.0, boundary_order=3))
     ref = _square_spline(pts, T, order=7, cont=6, bnd=3)  # the min-snap optimum is C^6
     ts = np.linspace(0, ours.duration, 3000)
     np.testing.assert_allclose(ours.sample(ts, 4), ref.sample(ts, 4), rtol=0, atol=1e-6)
     # and the hybrid default differs from it (the jerk term is not inert)
-    hybrid, _, _ = solve(pts, T)
+    hybrid, _, _ = solve(pts, T, QPParams(boundary_order=3))
     assert np.max(np.abs(hybrid.sample(ts, 0) - ref.sample(ts, 0))) > 1e-3
 
 
@@ -174,3 +175,125 @@ def test_params_and_registry_validated():
         get_backend("cvxpy")
     with pytest.raises(ValueError, match="segment times"):
         build_qp(np.zeros((3, 1)), np.array([1.0, 0.0]), QPParams())
+
+
+def _end_derivatives(pp, k):
+    """k-th time derivative at the start and at the end, shape (2, d)."""
+    return np.vstack(
+        [
+            pp.evaluate_segment(0, np.array([0.0]), k),
+            pp.evaluate_segment(pp.n_segments - 1, np.array([1.0]), k),
+        ]
+    )
+
+
+@pytest.mark.parametrize(
+    "order, boundary, m, expected",
+    [
+        (7, None, 6, 4),  # the default: rest up to snap
+        (7, None, 1, 3),  # one segment of order 7 cannot also hold snap at both ends
+        (7, 2, 6, 2),
+        (5, None, 6, 2),  # quintic C^4: boundary rows beyond acceleration over-constrain
+        (9, None, 1, 4),
+        (6, None, 4, 4),
+    ],
+)
+def test_boundary_derivatives_zero_up_to_the_configured_order(
+    order, boundary, m, expected, random_points
+):
+    rng = np.random.default_rng(200 + order + m)
+    pts = random_points(rng, m, 3)
+    T = times_for(pts)
+    params = QPParams(order=order, boundary_order=boundary)
+    assert boundary_order_for(params, m) == expected
+    pp, qp, _ = solve(pts, T, params)
+    assert qp.boundary_order == expected
+    scale = [np.abs(pp.sample(np.linspace(0, pp.duration, 2001), k)).max() for k in range(6)]
+    for k in range(1, expected + 1):
+        np.testing.assert_allclose(_end_derivatives(pp, k), 0.0, atol=1e-9 * max(1.0, scale[k]))
+    # the order is exactly the configured one: the next derivative is free and not zero
+    assert np.abs(_end_derivatives(pp, expected + 1)).max() > 1e-6 * scale[expected + 1]
+    np.testing.assert_allclose(pp.sample(pp.breaks, 0)[:, 0, :], pts, atol=1e-9)
+
+
+def test_boundary_order_the_segments_cannot_meet_is_refused():
+    with pytest.raises(ValueError, match=r"boundary_order: 4 cannot be met by 1 segment"):
+        build_qp(np.array([[0.0], [5.0]]), np.array([2.0]), QPParams(boundary_order=4))
+    with pytest.raises(ValueError, match=r"boundary_order: must be an integer in \[0, 2\]"):
+        QPParams(order=5, boundary_order=4)
+    # two segments of order 7 can hold rest up to snap (a square system)
+    pp, _, _ = solve(
+        np.array([[0.0], [5.0], [7.0]]), np.array([2.0, 1.0]), QPParams(boundary_order=4)
+    )
+    np.testing.assert_allclose(_end_derivatives(pp, 4), 0.0, atol=1e-8)
+
+
+@pytest.mark.parametrize("m", [1, 10, 50])
+def test_clarabel_in_the_spline_basis_matches_kkt(m, random_points):
+    """Clarabel solves in B-spline coordinates; the equality-only optimum is the KKT one."""
+    rng = np.random.default_rng(300 + m)
+    pts = random_points(rng, m, 3)
+    T = times_for(pts)
+    kkt, qp, _ = solve(pts, T, backend="kkt")
+    direct, _, res = solve(pts, T, backend="clarabel")  # no rows: the spline-space solve
+    assert res.iterations == 0 and res.equality_residual < 1e-9
+    ts = np.linspace(0, kkt.duration, 4000)
+    np.testing.assert_allclose(direct.sample(ts, 4), kkt.sample(ts, 4), rtol=0, atol=1e-7)
+    # a row coupling the three axes that never binds: the interior-point path, same optimum
+    row = np.zeros(3 * qp.n_vars)
+    row[[qp.var_index(0, 1, a) for a in range(3)]] = 1.0
+    loose = LinearInequalities(sp.csr_matrix(row), np.array([-1e6]), np.array([1e6]), ("test",))
+    res = get_backend("clarabel").solve(qp, loose)
+    assert res.status is QPStatus.SOLVED and res.iterations > 0, res.message
+    cla = PiecewisePolynomial(qp.coefficients(res.X), T)
+    np.testing.assert_allclose(cla.sample(ts, 4), kkt.sample(ts, 4), rtol=0, atol=1e-5)
+    # the basis spans exactly the C^c splines: its images meet every continuity row
+    space = qp.spline_space()
+    assert space.M.shape == (m * 8, 8 + 3 * (m - 1))
+    kinds = np.array(qp.row_kinds)
+    cont = np.flatnonzero(np.char.startswith(kinds.astype(str), "continuity"))
+    if cont.size:
+        assert np.abs(qp.A[cont] @ space.M).max() < 1e-8
+
+
+def test_clarabel_reports_infeasible():
+    pts = np.array([[0.0], [10.0], [12.0]])
+    qp = build_qp(pts, np.array([5.0, 1.0]), QPParams())
+    G = sp.csr_matrix(([1.0], ([0], [qp.var_index(0, 0)])), shape=(1, qp.n_vars))
+    ineq = LinearInequalities(G, np.array([1.0 - qp.offset[0]]), np.array([np.inf]), ("test",))
+    res = get_backend("clarabel").solve(qp, ineq)
+    assert res.status is QPStatus.INFEASIBLE
+    assert res.X is None
+
+
+def test_every_registered_strategy_meets_its_protocol():
+    from uavbench.trajectory.qp import BACKENDS, QPBackend
+    from uavbench.trajectory.timing import TIMING_MODES, TimingMode, get_timing
+
+    for name in BACKENDS:
+        backend = get_backend(name)
+        assert isinstance(backend, QPBackend) and backend.name == name
+    assert not get_backend("kkt").supports_inequalities
+    assert get_backend("clarabel").supports_inequalities
+    for name in TIMING_MODES:
+        mode = get_timing(name)
+        assert isinstance(mode, TimingMode) and mode.name == name
+
+
+def test_axes_coupled_by_rows_are_solved_together_and_the_others_apart():
+    from uavbench.trajectory.qp_backends import _axis_groups
+
+    N = 8
+    G = sp.csr_matrix(
+        np.array(
+            [
+                [1.0] + [0.0] * (N - 1) + [2.0] + [0.0] * (2 * N - 1),  # x and y
+                [0.0] * (2 * N) + [1.0] + [0.0] * (N - 1),  # z alone
+                [0.0] * N + [1.0] + [0.0] * (2 * N - 1),  # y alone
+            ]
+        )
+    )
+    ineq = LinearInequalities(G, np.zeros(3), np.ones(3), ("a", "b", "c"))
+    groups = {axes: rows.tolist() for axes, rows in _axis_groups(ineq, 3, N)}
+    assert groups == {(0, 1): [0, 2], (2,): [1]}
+    assert {axes for axes, _ in _axis_groups(None, 3, N)} == {(0,), (1,), (2,)}
