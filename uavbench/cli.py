@@ -22,6 +22,7 @@ COMMANDS = {
     "plan": "plan",
     "bench": "bench",
     "report": "report",
+    "compare": "compare",
     "bench-perf": "bench_perf",
     "trajectory": "trajectory",
     "track": "track",
