@@ -1319,11 +1319,15 @@ def _progress_by_run(db: Database, x: str) -> dict[int, tuple[np.ndarray, np.nda
         prog = db.progress
         out: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         if len(prog) and x in prog:
-            p = prog[prog[x].notna()].sort_values(["runid", x])
-            for rid, g in p.groupby("runid", sort=False):
-                c = g["best_cost"].to_numpy(float)
-                c = np.minimum.accumulate(np.where(np.isnan(c), np.inf, c))
-                out[int(rid)] = (g[x].to_numpy(float), c)
+            p = prog[prog[x].notna()].sort_values(["runid", x], kind="stable")
+            rid = p["runid"].to_numpy()
+            xs = p[x].to_numpy(float)
+            cs = p["best_cost"].to_numpy(float)
+            cs = np.where(np.isnan(cs), np.inf, cs)
+            # numpy slices per run: a pandas groupby here cost more than the statistics
+            cuts = np.flatnonzero(np.diff(rid)) + 1
+            for lo, hi in zip(np.r_[0, cuts], np.r_[cuts, rid.size], strict=True):
+                out[int(rid[lo])] = (xs[lo:hi], np.minimum.accumulate(cs[lo:hi]))
         db.cache[key] = out
     return db.cache[key]
 
@@ -1407,14 +1411,27 @@ def _margins(
     )
 
 
-def _log_axis(axis) -> None:
-    """Log axis with plain labels on decades only (minor labels overlap on short ranges)."""
-    from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
+#: Log axes spanning more than this factor get ticks at decades only, else at 1-2-5.
+DECADES_ONLY_SPAN = 100.0
 
-    axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
-    fmt = ScalarFormatter()
-    fmt.set_scientific(False)
-    axis.set_major_formatter(fmt)
+
+def log_axis(axis, lo: float | None = None, hi: float | None = None) -> None:
+    """Readable, cheap log ticks: 1-2-5 with plain labels on short ranges, decades on long.
+
+    No minor ticks: on log axes they are most of a figure's drawing time (measured) and
+    their labels overlap on short ranges.
+    """
+    from matplotlib.ticker import LogLocator, NullFormatter, NullLocator, ScalarFormatter
+
+    if lo is None or hi is None:
+        lo, hi = axis.get_view_interval()
+    short = lo > 0 and hi / lo <= DECADES_ONLY_SPAN
+    axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0) if short else (1.0,)))
+    if short:
+        fmt = ScalarFormatter()
+        fmt.set_scientific(False)
+        axis.set_major_formatter(fmt)
+    axis.set_minor_locator(NullLocator())
     axis.set_minor_formatter(NullFormatter())
 
 
@@ -1422,12 +1439,17 @@ def _log_axis(axis) -> None:
 LOG_RATIO_SPREAD = 4.0
 
 
-def _spread(rows: Sequence[Row], metric: str) -> float:
+def _ratio_range(rows: Sequence[Row], metric: str) -> tuple[float, float]:
     vals = [1.0]
     for r in rows:
         if r.metric == metric:
             vals += [v for v in (r.ratio, *(r.ratio_ci or ())) if v and 0 < v < math.inf]
-    return max(vals) / min(vals)
+    return min(vals), max(vals)
+
+
+def _spread(rows: Sequence[Row], metric: str) -> float:
+    lo, hi = _ratio_range(rows, metric)
+    return hi / lo
 
 
 def fig_forest(res: CompareResult, pair: ExperimentPair, path: Path, *, dpi: int = 90) -> Path:
@@ -1484,7 +1506,7 @@ def fig_forest(res: CompareResult, pair: ExperimentPair, path: Path, *, dpi: int
         else:
             if _spread(rows, m) > LOG_RATIO_SPREAD:
                 ax.set_xscale("log")
-                _log_axis(ax.xaxis)
+                log_axis(ax.xaxis, *_ratio_range(rows, m))
             ax.set_xlabel("median B / median A", fontsize=8)
         ax.set_title(LABELS[m], fontsize=9)
         ax.tick_params(labelsize=8)
@@ -1541,6 +1563,7 @@ def fig_ecdf_pair(res: CompareResult, pair: ExperimentPair, path: Path, *, dpi: 
             ax.axvline(float(tl), color="0.4", ls=":", lw=0.8)
         ax.set_xscale("log")
         ax.set_xlim(lo, hi)
+        log_axis(ax.xaxis, lo, hi)
         ax.set_ylim(0, 1.02)
         ax.set_title(f"{side}: {db.path.parent.name}/{db.path.name}", fontsize=9)
         ax.set_xlabel("time to first solution (s)", fontsize=9)
@@ -1600,6 +1623,8 @@ def fig_cost_pair(
             ax.fill_between(grid[band], blo[band], bhi[band], color=col[pa], alpha=0.13, lw=0)
             ax2.plot(grid, np.isfinite(curves).mean(axis=0), color=col[pa], lw=1.2)
         ax.set_xscale("log")
+        ax.set_xlim(lo, hi)
+        log_axis(ax.xaxis, lo, hi)
         ax.set_title(f"{side}: {db.path.parent.name}/{db.path.name}", fontsize=9)
         ax.grid(color="0.92")
         ax2.grid(color="0.92")

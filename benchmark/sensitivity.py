@@ -27,6 +27,7 @@ import numpy as np
 import pandas as pd
 
 from . import stats
+from .compare import log_axis
 from .config import ConfigError, split_variant
 
 __all__ = ["Sweep", "find_sweeps", "fig_sensitivity", "sensitivity_figures", "sensitivity_table"]
@@ -279,6 +280,7 @@ def fig_sensitivity(
             ax.set_ylabel(unit, fontsize=8)
         if c in ("t_first", "checks"):
             ax.set_yscale("log")
+            log_axis(ax.yaxis)
     for ax in axes:
         ax.set_xlabel(sweep.parameter, fontsize=9)
         ax.tick_params(labelsize=8)

@@ -85,9 +85,10 @@ def test_same_seeds_and_settings_give_no_verdict(sweeps, tmp_path, capsys):
     for r in rows:
         assert set(r) >= {"experiment", "planner", "metric", "a", "b", "p_holm", "a12", "verdict"}
         assert 0.0 <= r["a12"] <= 1.0 and r["p_holm"] >= r["p"]
-        # RRT* runs until the limit: its check counts measure speed, which is said
+        # no warnings; only runs that went to the limit (RRT* always) get the checks note
         anytime = r["planner"] == "RRTstar" and r["metric"] == "checks"
-        assert r["flags"] == ([cmp.CLOCK_CHECKS_FLAG] if anytime else [])
+        assert r["flags"] in ([], [cmp.CLOCK_CHECKS_FLAG])
+        assert bool(r["flags"]) <= (r["metric"] == "checks") and bool(r["flags"]) >= anytime
     # identical seeds: first-solution planners return the very same paths
     length = next(r for r in rows if r["planner"] == "RRTConnect" and r["metric"] == "final_length")
     assert length["a"] == length["b"] and length["diff"] == 0.0
@@ -145,22 +146,21 @@ def test_warnings_flag_time_but_not_effort(sweeps, tmp_path, capsys):
     with sqlite3.connect(db) as conn:
         conn.execute("ALTER TABLE experiments ADD COLUMN budget_checks INTEGER")
         conn.execute("UPDATE experiments SET budget_checks = 5000")
-    assert _compare(sweeps["a"], db, tmp_path / "out2") == 0
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 4 and "check budget differs" in err[-1] and "B 5000" in err[-1]
-    assert all(r["flags"] for r in _rows(tmp_path / "out2"))
+    res = cmp.compare_databases(sweeps["a"], db)
+    assert len(res.warnings) == 4 and res.warnings[-1] == "check budget differs: A none, B 5000"
+    assert all(r.flags for r in res.rows)
 
 
-def test_map_pairs_renamed_planners(sweeps, tmp_path):
+def test_map_pairs_renamed_planners(sweeps):
     old, new = PLANNERS[2], PLANNERS[3]
-    out = tmp_path / "mapped"
-    assert _compare(sweeps["a"], sweeps["b"], out, "--map", f"{old}={new}") == 0
-    rows = _rows(out)
-    mapped = [r for r in rows if r["planner"] == old]
-    assert len(mapped) == len(cmp.METRICS) and all(r["planner_b"] == new for r in mapped)
+    res = cmp.compare_databases(
+        sweeps["a"], sweeps["b"], mapping=cmp.parse_mapping([f"{old}={new}"])
+    )
+    mapped = [r for r in res.rows if r.planner == old]
+    assert len(mapped) == len(cmp.METRICS) and all(r.planner_b == new for r in mapped)
     # B's k_e=2.0 is taken by the mapping: A's own k_e=2.0 has no partner left
-    assert not [r for r in rows if r["planner"] == new]
-    assert json.loads((out / "compare.json").read_text())["matched"][0]["only_b"] == [old]
+    assert not [r for r in res.rows if r.planner == new]
+    assert res.to_json()["matched"][0]["only_b"] == [old]
 
 
 def test_sensitivity_figure_of_a_swept_parameter(sweeps, tmp_path):
@@ -239,9 +239,8 @@ def test_parameters_in_a_side_table(sweeps, tmp_path, layout):
     _move_parameters_to_side_table(db, layout)
     with sqlite3.connect(db) as conn:
         assert cmp.experiment_parameters(conn) == before
-    out = tmp_path / "out"
-    assert _compare(sweeps["a"], db, out) == 0
-    assert len(_rows(out)) == len(PLANNERS) * len(cmp.METRICS)
+    res = cmp.compare_databases(sweeps["a"], db)
+    assert len(res.rows) == len(PLANNERS) * len(cmp.METRICS)
     # a different world parameter stops the match: nothing to compare, nothing written
     with sqlite3.connect(db) as conn:
         if layout == "long":
@@ -309,11 +308,11 @@ def test_compare_databases_written_by_plain_ompl(plain, tmp_path, capsys):
     assert rrtstar["a"]["n"] == 8 and rrtstar["a"]["failed"] == 0
     # RRTConnect's paths are far from RRT*'s after 0.2 s of optimisation: a renamed
     # planner that got worse is found (through --map, on OMPL's columns only)
-    out2 = tmp_path / "mapped"
-    assert _compare(plain["a"], plain["b"], out2, "--map", "RRTstar=RRTConnect") == 0
-    rows = {r["metric"]: r for r in _rows(out2)}
-    assert rows["final_length"]["verdict"] == "worse"
-    assert rows["final_length"]["planner_b"] == "RRTConnect"
+    res = cmp.compare_databases(plain["a"], plain["b"], mapping={"RRTstar": "RRTConnect"})
+    rows = {r.metric: r for r in res.rows}
+    assert (
+        rows["final_length"].verdict == "worse" and rows["final_length"].planner_b == "RRTConnect"
+    )
 
 
 def test_nothing_matches_exits_2_and_writes_nothing(plain, sweeps, tmp_path, capsys):
