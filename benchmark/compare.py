@@ -80,7 +80,7 @@ HIGHER_IS_BETTER = {
     "final_length": False,
     "checks": False,
 }
-UNITS = {"success": "", "first_solution_time": "s", "final_length": "m", "checks": "checks"}
+UNITS = {"success": "", "first_solution_time": "s", "final_length": "m", "checks": "count"}
 LABELS = {
     "success": "success",
     "first_solution_time": "time to first solution",
@@ -640,7 +640,7 @@ MACHINE = ("uavbench", "ompl", "cpu")
 def _clock_stopped(runs: pd.DataFrame, timelimit: Any) -> float:
     """Fraction of ``runs`` ended by the time limit (``stopped_by``, else their solve time)."""
     if runs["stopped_by"].notna().any():
-        return float((runs["stopped_by"].astype(str) == "time").mean())
+        return float(runs["stopped_by"].astype(str).str.lower().str.startswith("time").mean())
     if timelimit is None or runs["solve_time"].isna().all():
         return 0.0
     return float((runs["solve_time"] >= CLOCK_STOP_FRACTION * float(timelimit)).mean())
