@@ -23,6 +23,7 @@ COMMANDS = {
     "plan": "plan",
     "bench": "bench",
     "report": "report",
+    "compare": "compare",
     "bench-perf": "bench_perf",
     "planners": "planners",
     "trajectory": "trajectory",
