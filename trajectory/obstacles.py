@@ -1,17 +1,20 @@
 """What this room knows about obstacles: plain cylinder data and a clearance callable.
 
-The trajectory room does not import the world or the collision checkers (STYLE: rooms meet
-through small interfaces). The root (``uavbench/commands/trajectory.py``) hands it an
-:class:`Environment`: the cylinders as an ``(n, 5)`` array ``[x, y, radius, z_min, z_max]``
-(for corridor constraints and plots), the UAV radius and the planner's inflation, and
-optionally a ``clearance(p)`` callable with the collision checker's meaning — distance from
-``p`` to the nearest obstacle surface *minus the inflation* — which validation then uses
-as the source of truth (the CLI passes the foundation's exact checker). Without it,
-:meth:`CylinderSet.distance` (exact, vectorised, same formula) is used.
+The trajectory room does not import the world or the collision checkers (rooms meet
+through small interfaces; docs/design.md). The root (``uavbench/commands/trajectory.py``)
+hands it an :class:`Environment`: the cylinders as an ``(n, 5)`` array
+``[x, y, radius, z_min, z_max]`` (for corridor constraints and plots), the UAV radius and
+the planner's inflation, and optionally a ``clearance(p)`` callable with the collision
+checker's meaning, which validation then uses as the source of truth (the CLI passes the
+exact checker's). Without it, :meth:`CylinderSet.distance` (exact, vectorised, the same
+formula) is used. The geometry and the clearance convention are the shared ones of
+:mod:`uavbench.core.geometry`.
 
-*Clearance in this room* is the distance from the UAV's centre to the nearest cylinder
-surface, metres; a trajectory is collision-free when it is at least ``uav_radius_m``
-everywhere (SPEC §5: the safety margin is the budget the paper spends on deviation).
+*Distance in this room* is the distance from the UAV's centre to the nearest bare
+cylinder surface, metres; a trajectory is collision-free when it is at least
+``uav_radius_m`` everywhere — in the shared convention, a clearance of at least
+``-safety_margin``: the safety margin is the budget the flown trajectory may spend on its
+deviation from the planned path (docs/trajectory.md).
 """
 
 from __future__ import annotations
@@ -21,6 +24,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+
+from ..core.geometry import distance_from_clearance, point_distances
 
 __all__ = ["CylinderSet", "Environment"]
 
@@ -70,14 +75,7 @@ class CylinderSet:
         ``hypot(max(0, rho - r), dz)`` with ``rho`` the horizontal distance to the axis and
         ``dz`` the distance outside ``[z_min, z_max]`` (exact for solid vertical cylinders).
         """
-        p = np.atleast_2d(np.asarray(points, dtype=float))
-        c = self.data
-        rho = np.hypot(p[:, None, 0] - c[None, :, 0], p[:, None, 1] - c[None, :, 1])
-        dr = np.maximum(rho - c[None, :, 2], 0.0)
-        dz = np.maximum(
-            np.maximum(c[None, :, 3] - p[:, None, 2], p[:, None, 2] - c[None, :, 4]), 0.0
-        )
-        return np.hypot(dr, dz)
+        return point_distances(np.atleast_2d(np.asarray(points, dtype=float)), self.data)
 
     def distance(self, points: np.ndarray, chunk: int = 4096) -> np.ndarray:
         """Distance from each point to the nearest cylinder surface, m, shape ``(k,)``."""
@@ -140,4 +138,4 @@ class Environment:
         if self.clearance is None:
             return self.cylinders.distance(p)
         f = self.clearance
-        return np.array([f(q) for q in p], dtype=float) + self.inflation_m
+        return distance_from_clearance(np.array([f(q) for q in p], dtype=float), self.inflation_m)
