@@ -7,7 +7,7 @@ a path-length objective, and start and goal (``GoalState`` with a tolerance) in 
 ``SimpleSetup``. OMPL's default discretised motion check (1 % of the extent, 1.45 m
 here) is far too coarse for a 0.75 m inflation, so every motion is checked exactly.
 
-Lifetime rules learnt from the nanobind bindings (OMPL_NOTES): the Python validity
+Lifetime rules of the nanobind bindings (docs/ompl-bindings.md): the Python validity
 checker and motion validator must not hold a reference to the ``SpaceInformation``
 (that cycle through C++ leaks at exit), and OMPL objects live in :class:`Problem`
 instances, never in module globals.
@@ -15,7 +15,6 @@ instances, never in module globals.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -24,7 +23,7 @@ from ompl import geometric as og
 from ompl import util as ou
 
 from .collision import ExactChecker, FCLChecker, make_checker
-from .world import CylinderWorld
+from .world import DEFAULT_GOAL_TOLERANCE_M, CylinderWorld, check_goal_tolerance
 
 __all__ = [
     "DEFAULT_GOAL_TOLERANCE_M",
@@ -35,9 +34,6 @@ __all__ = [
     "path_points",
     "quiet_ompl",
 ]
-
-#: Goal tolerance: a path is an exact solution when it ends within this distance of the goal.
-DEFAULT_GOAL_TOLERANCE_M = 0.5
 
 
 def quiet_ompl(level: str = "warn") -> None:
@@ -145,10 +141,10 @@ def build_problem(
     checker : {"exact", "fcl"} or checker instance
         Collision checker strategy (``exact`` is the fast analytic one).
     goal_tolerance : float
-        Goal region radius, metres (> 0).
+        Goal region radius, metres: > 0 and below the start-goal distance (a path is an
+        exact solution when it ends within this distance of the goal).
     """
-    if not (goal_tolerance > 0 and math.isfinite(goal_tolerance)):
-        raise ValueError(f"goal_tolerance: must be a positive number, got {goal_tolerance}")
+    goal_tolerance = check_goal_tolerance(world, goal_tolerance)
     chk = make_checker(world, checker) if isinstance(checker, str) else checker
     space = _space_for(world)
     ss = og.SimpleSetup(space)
