@@ -3,7 +3,9 @@
 :func:`draw_world` draws obstacles, bounds, start and goal on a 2-D axes (circles; a 3-D
 world is then seen from above) or on a 3-D axes (cylinders as low-resolution surfaces).
 It returns the axes and never shows or saves a figure: callers (``uavbench plan --plot``,
-reports) own the figure.
+reports) own the figure. All obstacles go into one collection per layer, so drawing
+stays a matter of seconds for worlds of ten thousand cylinders (one artist per cylinder
+took minutes).
 """
 
 from __future__ import annotations
@@ -51,15 +53,16 @@ def draw_world(ax, world, *, inflation: bool = True, label: bool = True):
 
 
 def _draw_2d(ax, world, inflation: bool) -> None:
+    from matplotlib.collections import PatchCollection
     from matplotlib.patches import Circle, Rectangle
 
     lo, hi = world.low, world.high
-    for c in world.cylinders:
-        if inflation:
-            ax.add_patch(
-                Circle((c.x, c.y), c.radius + world.inflation, color=_INFLATION, lw=0, zorder=0)
-            )
-        ax.add_patch(Circle((c.x, c.y), c.radius, color=_OBSTACLE, lw=0, zorder=1))
+    rows = world.cylinder_rows
+    layers = [(world.inflation, _INFLATION, 0)] if inflation else []
+    layers.append((0.0, _OBSTACLE, 1))
+    for extra, colour, z in layers:
+        circles = [Circle((x, y), r + extra) for x, y, r in rows[:, :3].tolist()]
+        ax.add_collection(PatchCollection(circles, facecolor=colour, linewidth=0, zorder=z))
     ax.add_patch(
         Rectangle((lo[0], lo[1]), hi[0] - lo[0], hi[1] - lo[1], fill=False, color="k", lw=0.8)
     )
@@ -71,16 +74,30 @@ def _draw_2d(ax, world, inflation: bool) -> None:
 
 
 def _draw_3d(ax, world) -> None:
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
     lo, hi = world.low, world.high
+    rows = world.cylinder_rows
     theta = np.linspace(0.0, 2.0 * np.pi, _FACETS + 1)
     ct, st = np.cos(theta), np.sin(theta)
-    for c in world.cylinders:
-        z0 = max(c.z_min, lo[2])
-        z1 = min(c.z_max, hi[2])
-        xs = c.x + c.radius * np.vstack([ct, ct])
-        ys = c.y + c.radius * np.vstack([st, st])
-        zs = np.vstack([np.full_like(theta, z0), np.full_like(theta, z1)])
-        ax.plot_surface(xs, ys, zs, color=_OBSTACLE, alpha=0.35, linewidth=0, shade=True)
+    if len(rows):
+        # one quad per facet and cylinder: corners (k, k+1) at the bottom, then the top
+        x = rows[:, None, 0] + rows[:, None, 2] * ct[None, :]
+        y = rows[:, None, 1] + rows[:, None, 2] * st[None, :]
+        z0 = np.maximum(rows[:, 3], lo[2])[:, None].repeat(_FACETS, axis=1)
+        z1 = np.minimum(rows[:, 4], hi[2])[:, None].repeat(_FACETS, axis=1)
+        quads = np.stack(
+            [
+                np.stack([x[:, :-1], y[:, :-1], z0], axis=-1),
+                np.stack([x[:, 1:], y[:, 1:], z0], axis=-1),
+                np.stack([x[:, 1:], y[:, 1:], z1], axis=-1),
+                np.stack([x[:, :-1], y[:, :-1], z1], axis=-1),
+            ],
+            axis=2,
+        ).reshape(-1, 4, 3)
+        ax.add_collection3d(
+            Poly3DCollection(quads, facecolors=_OBSTACLE, alpha=0.35, linewidth=0, shade=True)
+        )
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_zlim(lo[2], hi[2])
