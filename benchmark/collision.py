@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from itertools import chain
+from itertools import chain, repeat
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -68,6 +68,12 @@ _CELL_PAD_REL = 1e-13
 #: A segment whose bounding box covers at most this many cells reads them all (cheaper
 #: than walking the cells its projection touches).
 _BOX_CELLS = 4
+#: A segment crossing more than _WALK_MAX_CELLS + (cylinders of the level) / _WALK_PER_CYL
+#: cells is screened against all of the level's cylinders with numpy instead (measured:
+#: ~0.2 us per walked cell against ~15 us + 0.01 us per cylinder), so a check never costs
+#: more than O(n), however long the segment and however large the box.
+_WALK_MAX_CELLS = 64
+_WALK_PER_CYL = 16
 #: Clearance cells are at least this fraction of the mean spacing between cylinders
 #: (sqrt(area / n)): bigger cells in sparse worlds, where candidate lists stay short.
 _NEAR_CELL_SPACING = 1.0 / 3.0
@@ -362,7 +368,8 @@ class ExactChecker(_Counted):
         R = self.inflation
         pad_m = self._pad
         levels = tuple(
-            (inv_h, nx, ny, cells.get, pad_m * inv_h) for inv_h, nx, ny, cells in self._levels
+            (inv_h, nx, ny, cells.get, pad_m * inv_h, self._screen_limit(lv), self._screener(lv))
+            for lv, (inv_h, nx, ny, cells) in enumerate(self._levels)
         )
         walk = self._walk_cells
         me = self
@@ -395,7 +402,7 @@ class ExactChecker(_Counted):
             dd = dx * dx + dy * dy
             zlo = az if az < bz else bz
             zhi = bz if az < bz else az
-            for inv_h, nx, ny, get, pad in levels:
+            for inv_h, nx, ny, get, pad, screen_over, screen in levels:
                 fa = (ax - lx) * inv_h
                 fb = (bx - lx) * inv_h
                 i0 = int((fa if fa < fb else fb) - pad)
@@ -408,17 +415,23 @@ class ExactChecker(_Counted):
                 j0 = j0 if j0 > 0 else 0
                 i1 = i1 if i1 < nx else nx - 1
                 j1 = j1 if j1 < ny else ny - 1
+                # candidate lists: one cell, the few cells of the bounding box, the cells
+                # the segment crosses, or (very long segments) a numpy screen of the level
+                seen = None
                 if i0 == i1 and j0 == j1:
-                    keys = (i0 * ny + j0,)
-                    seen = None
+                    groups = (get(i0 * ny + j0, empty),)
                 elif (i1 - i0 + 1) * (j1 - j0 + 1) <= _BOX_CELLS:
-                    keys = [i * ny + j for i in range(i0, i1 + 1) for j in range(j0, j1 + 1)]
+                    groups = [
+                        get(i * ny + j, empty) for i in range(i0, i1 + 1) for j in range(j0, j1 + 1)
+                    ]
                     seen = set()
+                elif (i1 - i0) + (j1 - j0) >= screen_over:
+                    groups = (screen(ax, ay, dx, dy),)
                 else:
-                    keys = walk(ax, ay, bx, by, inv_h, nx, ny, pad)
+                    groups = map(get, walk(ax, ay, bx, by, inv_h, nx, ny, pad), repeat(empty))
                     seen = set()
-                for key in keys:
-                    for cyl in get(key, empty):
+                for cands in groups:
+                    for cyl in cands:
                         cx, cy, r, rin2, zmin, zmax, k = cyl
                         if seen is not None:
                             if k in seen:
@@ -446,6 +459,29 @@ class ExactChecker(_Counted):
             return True
 
         return segment_valid
+
+    def _screen_limit(self, level: int) -> int:
+        """Cells a segment may cross at ``level`` before a numpy screen is cheaper."""
+        return _WALK_MAX_CELLS + int(np.count_nonzero(self._level_of == level)) // _WALK_PER_CYL
+
+    def _screener(self, level: int):
+        """``screen(ax, ay, dx, dy)``: the level's cylinders within reach of the segment
+        horizontally (each once), by one vectorised closest-approach test."""
+        ks = np.flatnonzero(self._level_of == level)
+        cx, cy = self._rows[ks, 0], self._rows[ks, 1]
+        reach2 = (self._rows[ks, 2] + self.inflation + self._pad) ** 2
+        records = [self._cyl[k] for k in ks.tolist()]
+
+        def screen(ax: float, ay: float, dx: float, dy: float) -> list:
+            qx = ax - cx
+            qy = ay - cy
+            dd = dx * dx + dy * dy
+            t = np.clip(-(qx * dx + qy * dy) / dd, 0.0, 1.0) if dd > 0.0 else 0.0
+            ex = qx + t * dx
+            ey = qy + t * dy
+            return [records[k] for k in np.flatnonzero(ex * ex + ey * ey < reach2).tolist()]
+
+        return screen
 
     def _walk_cells(self, ax, ay, bx, by, inv_h, nx, ny, pad):
         """Keys of every cell whose rectangle the x-y projection of the segment touches.

@@ -32,6 +32,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cached_property
+from itertools import chain
 from pathlib import Path
 from typing import Any
 
@@ -97,10 +98,10 @@ SAFETY_MARGIN_M = 0.5  # the paper's minimum safety distance
 #: city or region, while float spacing stays below 2 nm and grid cell keys stay machine
 #: integers).
 MAX_COORDINATE_M = 1e7
-#: Most cylinders in a world. A million is already a 100 MB world file that takes seconds
-#: to generate, write and read (docs/world.md, "Limits"); beyond it, the generator and the
-#: loader refuse instead of running for minutes.
-MAX_CYLINDERS = 1_000_000
+#: Most cylinders in a world. 100,000 (a 13 MB world file) load and index in seconds and
+#: take about 0.4 GB per process; a million took minutes and 4 GB (docs/world.md,
+#: "Limits"), so the generator and the loader refuse more instead of running that long.
+MAX_CYLINDERS = 100_000
 #: Largest world seed (it is stored as a signed 64-bit integer in benchmark databases).
 MAX_SEED = 2**63 - 1
 #: Default goal tolerance of an OMPL problem built from a world, m.
@@ -535,6 +536,27 @@ def _require(d: dict, key: str, where: str = "") -> Any:
     return d[key]
 
 
+def _cylinders(cyl_list: list, dim: int) -> list[Cylinder]:
+    """The cylinders of a world file; :func:`_cylinder` per entry names any bad field.
+
+    Well-formed lists (the usual case) are read in one pass and checked with numpy:
+    per-field checks in Python took most of the load time of 100,000 cylinders.
+    """
+    keys = ("x", "y", "radius", "z_min", "z_max") if dim == 3 else ("x", "y", "radius")
+    try:
+        values = [[c[k] for k in keys] for c in cyl_list]
+        if not set(map(type, chain.from_iterable(values))) <= {int, float}:
+            raise TypeError("not numbers")  # bool, str, null, ...: the slow path names it
+        rows = np.array(values, dtype=float).reshape(-1, len(keys))
+        if not np.isfinite(rows).all():
+            raise ValueError("not finite")
+    except (KeyError, TypeError, ValueError, OverflowError):
+        return [_cylinder(c, k, dim) for k, c in enumerate(cyl_list)]
+    if dim == 3:
+        return [Cylinder(*row) for row in rows.tolist()]
+    return [Cylinder(x, y, r) for x, y, r in rows.tolist()]
+
+
 def _cylinder(c: Any, k: int, dim: int) -> Cylinder:
     where = f"cylinders[{k}]"
     if not isinstance(c, dict):
@@ -575,7 +597,7 @@ def world_from_dict(data: Any, *, name: str = "world") -> CylinderWorld:
     if len(cyl_list) > MAX_CYLINDERS:
         raise WorldError(f"cylinders: at most {MAX_CYLINDERS} cylinders, got {len(cyl_list)}")
     with paused_gc():
-        cylinders = [_cylinder(c, k, dim) for k, c in enumerate(cyl_list)]
+        cylinders = _cylinders(cyl_list, dim)
     wname = data.get("name", name)
     if not isinstance(wname, str) or not wname:
         raise WorldError("name: must be a non-empty string")
@@ -649,10 +671,26 @@ def load_world(path: str | os.PathLike) -> CylinderWorld:
         raise WorldError(f"{p.name}: {exc}") from None
 
 
+def _dumps(data: dict[str, Any]) -> str:
+    """JSON text with one key, and one cylinder, per line.
+
+    Each line goes through json's C encoder; an indented dump of the whole object runs
+    the pure-Python one, measured ten times slower on 100,000 cylinders.
+    """
+    parts = []
+    for key, value in data.items():
+        if key == "cylinders" and value:
+            body = ",\n".join("  " + json.dumps(c) for c in value)
+            parts.append(f" {json.dumps(key)}: [\n{body}\n ]")
+        else:
+            parts.append(f" {json.dumps(key)}: {json.dumps(value)}")
+    return "{\n" + ",\n".join(parts) + "\n}\n"
+
+
 def save_world(world: CylinderWorld, path: str | os.PathLike) -> None:
     """Write ``world`` as JSON (atomically: a temporary file renamed into place)."""
     p = Path(path)
-    text = json.dumps(world_to_dict(world), indent=1) + "\n"
+    text = _dumps(world_to_dict(world))
     tmp = p.with_name(p.name + ".tmp")
     try:
         tmp.write_text(text, encoding="utf-8")

@@ -223,9 +223,12 @@ def _agrees_with_brute_force(w, ex, rng, n_states, n_segments, seg_len):
             expect = bool(inb and c_ref > 0)
             assert ex.is_valid(p) is expect, p
             counts["valid" if expect else "invalid"] += 1
-    for _ in range(n_segments):
+    for i in range(n_segments):
         a = rng.uniform(lo, hi)
-        b = np.clip(a + rng.normal(size=w.dim) * seg_len, lo, hi)
+        if i % 5:
+            b = np.clip(a + rng.normal(size=w.dim) * seg_len, lo, hi)
+        else:  # across the box: long cell walks and the numpy screen
+            b = rng.uniform(lo, hi)
         c_ref = _brute_segment_clearance(w, a, b)
         assert ex.segment_clearance(a, b) == pytest.approx(c_ref, abs=1e-9)
         if abs(c_ref) > GRAZE_M:

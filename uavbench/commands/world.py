@@ -22,7 +22,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--cylinders",
         type=nonneg_int,
-        help="number of cylinders (3-D 250, 2-D 60; at most 1000000)",
+        help="number of cylinders (3-D 250, 2-D 60; at most 100000)",
     )
     p.add_argument("--dim", type=int, choices=(2, 3), default=3)
     p.add_argument(
