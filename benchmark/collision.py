@@ -14,11 +14,13 @@ segment parameter where a segment passes over or under a cap). Its index never g
 with the box's area, only with the number of cylinders:
 
 - *validity*: a sparse hash of x-y cells (a dict from cell key to the cylinders whose
-  inflated footprint touches the cell; empty cells are absent). The cell edge is the
-  median inflated radius; a cylinder much wider than that goes to a coarser level
+  inflated footprint touches the cell; empty cells are absent; a grid of at most
+  :data:`_FLAT_CELLS` cells is a flat list instead, the fastest read). The cell edge is
+  the median inflated radius; a cylinder much wider than that goes to a coarser level
   (cell edge doubled per level, up to :data:`_LEVEL_SPAN_CELLS` cells across its
   footprint), so one huge cylinder cannot fill millions of cells. A state check reads one
-  cell per level; a segment check reads the cells its x-y projection touches.
+  cell per level; a segment check reads the cells its x-y projection touches, or screens
+  all cylinders with numpy when it is very long.
 - *clearance*: per x-y cell, the cylinders that can be nearest to some point of the cell
   (lower bound of the distance over the cell <= the smallest upper bound). Small worlds
   compute every cell at construction; larger ones compute a block of cells on the first
@@ -40,7 +42,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from itertools import chain, repeat
+from itertools import chain
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -65,6 +67,9 @@ _LEVEL_SPAN_CELLS = 4
 #: (rounding of ``(x - low) / h`` at cell borders).
 _CELL_PAD_M = 1e-9
 _CELL_PAD_REL = 1e-13
+#: A validity level with at most this many cells is a flat list (8 MB of references at
+#: most: every box up to ~2 km at dense250's cell size), a larger one a sparse dict.
+_FLAT_CELLS = 1 << 20
 #: A segment whose bounding box covers at most this many cells reads them all (cheaper
 #: than walking the cells its projection touches).
 _BOX_CELLS = 4
@@ -202,8 +207,17 @@ class ExactChecker(_Counted):
         ]
         self._level_of = self._levels_of(reach)
         levels = [self._build_level(lv) for lv in range(int(self._level_of.max(initial=0)) + 1)]
-        # levels with no cylinder in the bounds are skipped (one, possibly empty, remains)
-        self._levels = [lv for lv in levels if lv[3]] or levels[:1]
+        # levels with no cylinder in the bounds are skipped (one, possibly empty, remains);
+        # a small grid becomes a flat list (the fastest read), a large one stays sparse
+        self._levels = []
+        for inv_h, nx, ny, cells in [lv for lv in levels if lv[3]] or levels[:1]:
+            if nx * ny <= _FLAT_CELLS:
+                flat: list[tuple] = [()] * (nx * ny)
+                for key, cands in cells.items():
+                    flat[key] = cands
+                self._levels.append((inv_h, nx, ny, flat))
+            else:
+                self._levels.append((inv_h, nx, ny, _SparseCells(cells)))
         self._trees: list | None = None
         self._init_near_index()
 
@@ -220,9 +234,11 @@ class ExactChecker(_Counted):
         return level
 
     def _grid(self, h: float) -> tuple[int, int]:
+        """Cells per axis for edge ``h``: the box, plus a spare row and column past its high
+        bound, so a point on that bound (or rounded onto it) needs no clamping."""
         ex = self._hi[0] - self._lo[0]
         ey = self._hi[1] - self._lo[1]
-        return max(1, math.ceil(ex / h)), max(1, math.ceil(ey / h))
+        return math.ceil(ex / h) + 1, math.ceil(ey / h) + 1
 
     def _build_level(self, level: int) -> tuple[float, int, int, dict]:
         """``(1/h, nx, ny, cells)`` with ``cells[i * ny + j]`` the cylinders touching cell ij."""
@@ -290,7 +306,6 @@ class ExactChecker(_Counted):
         R2 = R * R
         sqrt = math.sqrt
         me = self
-        empty = ()
 
         def cap_hit(rho2: float, r: float, z: float, zmin: float, zmax: float) -> bool:
             # above or below the cap: distance to the rounded edge of the inflated shape
@@ -300,22 +315,22 @@ class ExactChecker(_Counted):
             dr = sqrt(rho2) - r
             return dr <= 0.0 or dr * dr + dz * dz < R2
 
-        if len(self._levels) == 1:
-            ((inv_h, nx, ny, cells),) = self._levels
-            get = cells.get
+        if len(self._levels) == 1 and isinstance(self._levels[0][3], list):
+            # the common case, one level small enough for a flat list: its own closure per
+            # dimension, with the cell read inlined (measured ~50 ns less per call than a
+            # dict lookup and a dimension test)
+            ((inv_h, _nx, ny, cells),) = self._levels
 
             def is_valid(p) -> bool:
                 me.state_checks += 1
                 x = p[0]
                 y = p[1]
-                z = p[2] if three_d else 0.0
+                z = p[2]
                 if not (lx <= x <= hx and ly <= y <= hy and lz <= z <= hz):
                     return False
-                i = int((x - lx) * inv_h)
-                j = int((y - ly) * inv_h)
-                for cx, cy, r, rin2, zmin, zmax, _k in get(
-                    (i if i < nx else nx - 1) * ny + (j if j < ny else ny - 1), empty
-                ):
+                for cx, cy, r, rin2, zmin, zmax, _k in cells[
+                    int((x - lx) * inv_h) * ny + int((y - ly) * inv_h)
+                ]:
                     ddx = x - cx
                     ddy = y - cy
                     rho2 = ddx * ddx + ddy * ddy
@@ -324,9 +339,24 @@ class ExactChecker(_Counted):
                             return False
                 return True
 
-            return is_valid
+            def is_valid_2d(p) -> bool:
+                me.state_checks += 1
+                x = p[0]
+                y = p[1]
+                if not (lx <= x <= hx and ly <= y <= hy):
+                    return False
+                for cx, cy, _r, rin2, _zmin, _zmax, _k in cells[
+                    int((x - lx) * inv_h) * ny + int((y - ly) * inv_h)
+                ]:
+                    ddx = x - cx
+                    ddy = y - cy
+                    if ddx * ddx + ddy * ddy < rin2:
+                        return False
+                return True
 
-        levels = tuple((inv_h, nx, ny, cells.get) for inv_h, nx, ny, cells in self._levels)
+            return is_valid if three_d else is_valid_2d
+
+        levels = tuple((inv_h, ny, cells.__getitem__) for inv_h, _nx, ny, cells in self._levels)
 
         def is_valid_levels(p) -> bool:
             me.state_checks += 1
@@ -335,11 +365,9 @@ class ExactChecker(_Counted):
             z = p[2] if three_d else 0.0
             if not (lx <= x <= hx and ly <= y <= hy and lz <= z <= hz):
                 return False
-            for inv_h, nx, ny, get in levels:
-                i = int((x - lx) * inv_h)
-                j = int((y - ly) * inv_h)
-                for cx, cy, r, rin2, zmin, zmax, _k in get(
-                    (i if i < nx else nx - 1) * ny + (j if j < ny else ny - 1), empty
+            for inv_h, ny, look in levels:
+                for cx, cy, r, rin2, zmin, zmax, _k in look(
+                    int((x - lx) * inv_h) * ny + int((y - ly) * inv_h)
                 ):
                     ddx = x - cx
                     ddy = y - cy
@@ -368,12 +396,14 @@ class ExactChecker(_Counted):
         R = self.inflation
         pad_m = self._pad
         levels = tuple(
-            (inv_h, nx, ny, cells.get, pad_m * inv_h, self._screen_limit(lv), self._screener(lv))
+            (
+                *(inv_h, nx, ny, cells.__getitem__, pad_m * inv_h),
+                *(self._screen_limit(lv), self._screener(lv)),
+            )
             for lv, (inv_h, nx, ny, cells) in enumerate(self._levels)
         )
         walk = self._walk_cells
         me = self
-        empty = ()
 
         def segment_valid(a, b) -> bool:
             me.segment_checks += 1
@@ -402,7 +432,7 @@ class ExactChecker(_Counted):
             dd = dx * dx + dy * dy
             zlo = az if az < bz else bz
             zhi = bz if az < bz else az
-            for inv_h, nx, ny, get, pad, screen_over, screen in levels:
+            for inv_h, nx, ny, look, pad, screen_over, screen in levels:
                 fa = (ax - lx) * inv_h
                 fb = (bx - lx) * inv_h
                 i0 = int((fa if fa < fb else fb) - pad)
@@ -419,16 +449,16 @@ class ExactChecker(_Counted):
                 # the segment crosses, or (very long segments) a numpy screen of the level
                 seen = None
                 if i0 == i1 and j0 == j1:
-                    groups = (get(i0 * ny + j0, empty),)
+                    groups = (look(i0 * ny + j0),)
                 elif (i1 - i0 + 1) * (j1 - j0 + 1) <= _BOX_CELLS:
                     groups = [
-                        get(i * ny + j, empty) for i in range(i0, i1 + 1) for j in range(j0, j1 + 1)
+                        look(i * ny + j) for i in range(i0, i1 + 1) for j in range(j0, j1 + 1)
                     ]
                     seen = set()
                 elif (i1 - i0) + (j1 - j0) >= screen_over:
                     groups = (screen(ax, ay, dx, dy),)
                 else:
-                    groups = map(get, walk(ax, ay, bx, by, inv_h, nx, ny, pad), repeat(empty))
+                    groups = map(look, walk(ax, ay, bx, by, inv_h, nx, ny, pad))
                     seen = set()
                 for cands in groups:
                     for cyl in cands:
@@ -516,7 +546,8 @@ class ExactChecker(_Counted):
     def _init_near_index(self) -> None:
         """Choose the clearance cell edge and fill every cell now if the grid is small."""
         n = len(self._rows)
-        self._near: dict[int, tuple] = {}
+        # clearance candidates per cell key: a dict filled on demand, or a list of all cells
+        self._near: dict[int, tuple] | list[tuple] = {}
         if n == 0:
             self._near_h = self.cell_size
             self._near_grid = (1, 1)
@@ -542,6 +573,11 @@ class ExactChecker(_Counted):
                 keep = lb <= ub.min(axis=1, keepdims=True) + self._pad
                 ci, ki = np.nonzero(keep)  # row-major: ordered by cell, then cylinder
                 self._near.update(_group(c[ci], ki, self._cyl, ordered=True))
+            # every cell is known: a flat list reads fastest
+            flat: list[tuple] = [()] * (nx * ny)
+            for key, cands in self._near.items():
+                flat[key] = cands
+            self._near = flat
 
     def _cell_bounds(self, cell, cyl) -> tuple[np.ndarray, np.ndarray]:
         """Lower and upper bounds (m) of the distance to cylinders ``cyl`` over clearance cells.
@@ -727,10 +763,10 @@ class ExactChecker(_Counted):
                 return anywhere(x, y, z) - R
             i = int((x - lx) * inv_h)
             j = int((y - ly) * inv_h)
-            key = (i if i < nx else nx - 1) * ny + (j if j < ny else ny - 1)
+            key = i * ny + j
             try:
                 cands = near[key]
-            except KeyError:  # lazy index, first query here: costs far more than the raise
+            except KeyError:  # lazy cells, first query here: costs far more than the raise
                 cands = fill(key)
             best = inf
             # uavbench.core.geometry.point_distance, inlined (one call less per cylinder)
@@ -767,6 +803,13 @@ class ExactChecker(_Counted):
             _q, cand = self._ball_pairs(mid[None, :2], np.array([upper + half + self._pad]))
             rows = self._rows[cand]
         return float(segment_distances(a3, b3, rows).min()) - self.inflation
+
+
+class _SparseCells(dict):
+    """Cell key -> cylinders; a missing (empty) cell reads as ``()``."""
+
+    def __missing__(self, key: int) -> tuple:
+        return ()
 
 
 def _group(
