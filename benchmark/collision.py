@@ -74,11 +74,12 @@ _FLAT_CELLS = 1 << 20
 #: than walking the cells its projection touches).
 _BOX_CELLS = 4
 #: A segment crossing more than _WALK_MAX_CELLS + (cylinders of the level) / _WALK_PER_CYL
-#: cells is screened against all of the level's cylinders with numpy instead (measured:
-#: ~0.2 us per walked cell against ~15 us + 0.01 us per cylinder), so a check never costs
-#: more than O(n), however long the segment and however large the box.
+#: cells is screened against all of the level's cylinders with numpy instead, so a check
+#: never costs more than O(n), however long the segment and however large the box.
+#: Measured: a walked cell costs as much as ~150 screened cylinders; the threshold leaves
+#: a factor ~2 for walks, which stop at their first contact.
 _WALK_MAX_CELLS = 64
-_WALK_PER_CYL = 16
+_WALK_PER_CYL = 64
 #: Clearance cells are at least this fraction of the mean spacing between cylinders
 #: (sqrt(area / n)): bigger cells in sparse worlds, where candidate lists stay short.
 _NEAR_CELL_SPACING = 1.0 / 3.0

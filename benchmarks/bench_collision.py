@@ -24,13 +24,13 @@ from __future__ import annotations
 import argparse
 import gc
 import json
+import math
 import os
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
-import timeit
 
 import numpy as np
 
@@ -51,8 +51,14 @@ def _rss_mb() -> float:
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 1e6
 
 
-def _time_checks(world, checker, n_states: int, seg_len: float) -> dict[str, float]:
-    """Median µs of state, segment and clearance checks through OMPL (timer cost removed)."""
+def _time_checks(world, checker, n_states: int, seg_len: float, rounds: int) -> dict[str, float]:
+    """Median µs of state, segment and clearance checks through OMPL (timer cost removed).
+
+    Each median is the smallest of ``rounds`` passes over the same queries: on a shared
+    machine the quietest pass is the best estimate of the cost itself. The first pass's
+    clearance median is reported apart (``clearance_cold_us``): in large worlds it pays for
+    computing clearance cells on first use.
+    """
     from uavbench.benchmark.ompl_setup import build_problem
 
     pb = build_problem(world, checker=checker)
@@ -70,43 +76,54 @@ def _time_checks(world, checker, n_states: int, seg_len: float) -> dict[str, flo
         segs.append((pb.state(p), pb.state(q)))
     vc = si.getStateValidityChecker()
     timer = time.perf_counter_ns
-    empty = []
-    for _s in states:
-        t0 = timer()
-        empty.append(timer() - t0)
-    overhead = statistics.median(empty)
 
-    def median_us(samples: list[int]) -> float:
-        return (statistics.median(samples) - overhead) / 1e3
-
-    st = []
-    for s in states:
-        t0 = timer()
-        si.isValid(s)
-        st.append(timer() - t0)
-    sg = []
-    for a, b in segs:
-        t0 = timer()
-        si.checkMotion(a, b)
-        sg.append(timer() - t0)
-    out = {"state_us": median_us(st), "segment_us": median_us(sg) if sg else float("nan")}
-    for label in ("clearance_cold_us", "clearance_us"):  # first touch, then again
-        cl = []
-        for s in states:
+    def median_ns(call, items) -> float:
+        samples = []
+        for item in items:
             t0 = timer()
-            vc.clearance(s)
-            cl.append(timer() - t0)
-        out[label] = median_us(cl)
-    del states, segs, vc
+            call(*item)
+            samples.append(timer() - t0)
+        return statistics.median(samples)
+
+    def timer_ns() -> float:
+        samples = []
+        for _ in range(n_states):
+            t0 = timer()
+            samples.append(timer() - t0)
+        return statistics.median(samples)
+
+    one = [(s,) for s in states]
+    out = {"clearance_cold_us": math.inf}
+    best = {"state_us": math.inf, "segment_us": math.inf, "clearance_us": math.inf}
+    for k in range(rounds):
+        overhead = timer_ns()
+        clear = (median_ns(vc.clearance, one) - overhead) / 1e3
+        if k == 0:
+            out["clearance_cold_us"] = clear
+        else:
+            best["clearance_us"] = min(best["clearance_us"], clear)
+        best["state_us"] = min(best["state_us"], (median_ns(si.isValid, one) - overhead) / 1e3)
+        if segs:
+            seg = (median_ns(si.checkMotion, segs) - overhead) / 1e3
+            best["segment_us"] = min(best["segment_us"], seg)
+    if rounds == 1:
+        best["clearance_us"] = out["clearance_cold_us"]
+    out.update(best)
+    del states, segs, one, vc
     pb.close()
     gc.collect()
     return out
 
 
 def _counting_cost_us(checker) -> float:
-    """µs per ``checker.state_checks += 1``: two closures that differ only by it."""
+    """µs per ``checker.state_checks += 1``: two closures that differ only by it.
+
+    Timed in short alternating bursts, keeping each closure's fastest burst: bursts a
+    scheduler interrupted are discarded, which a shared machine needs.
+    """
     me = checker
     point = (1.0, 2.0, 3.0)
+    timer = time.perf_counter_ns
 
     def counted(p):
         me.state_checks += 1
@@ -115,16 +132,23 @@ def _counting_cost_us(checker) -> float:
     def plain(p):
         return p[0] < p[1]
 
-    def loop(f):
-        return min(timeit.repeat(lambda: f(point), number=200_000, repeat=9)) / 200_000
+    def burst(f, calls: int = 2000) -> float:
+        t0 = timer()
+        for _ in range(calls):
+            f(point)
+        return (timer() - t0) / calls
 
-    return (loop(counted) - loop(plain)) * 1e6
+    best = {counted: math.inf, plain: math.inf}
+    for _ in range(400):
+        for f in best:
+            best[f] = min(best[f], burst(f))
+    return (best[counted] - best[plain]) / 1e3
 
 
 # --------------------------------------------------------------------------- scale cases
 
 
-def _scale_case(n: int, box: float, n_states: int) -> dict[str, float]:
+def _scale_case(n: int, box: float, n_states: int, rounds: int) -> dict[str, float]:
     """One cell of the scale table, in this (fresh) process."""
     from uavbench.benchmark.collision import ExactChecker
     from uavbench.benchmark.ompl_setup import quiet_ompl
@@ -140,15 +164,16 @@ def _scale_case(n: int, box: float, n_states: int) -> dict[str, float]:
     build_s = time.perf_counter() - t0
     index_mb = _rss_mb() - rss0
     out = {"build_s": build_s, "index_mb": index_mb, "lazy": float(checker.near_lazy)}
-    out.update(_time_checks(world, checker, n_states, 3.0))
+    out.update(_time_checks(world, checker, n_states, 3.0, rounds))
     import resource
 
     out["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3
     return out
 
 
-def _run_scale_case(n: int, box: float, n_states: int) -> dict[str, float]:
-    cmd = [sys.executable, __file__, "--scale-case", str(n), str(box), "--states", str(n_states)]
+def _run_scale_case(n: int, box: float, n_states: int, rounds: int) -> dict[str, float]:
+    cmd = [sys.executable, __file__, "--scale-case", str(n), str(box)]
+    cmd += ["--states", str(n_states), "--rounds", str(rounds)]
     out = subprocess.run(cmd, capture_output=True, text=True, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -202,12 +227,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--states", type=int, default=20000)
     ap.add_argument("--runs", type=int, default=30, help="RRTConnect runs (0: skip)")
+    ap.add_argument("--rounds", type=int, default=3, help="passes per figure (the quietest)")
     ap.add_argument("--no-scale", action="store_true", help="skip the scale table")
     ap.add_argument("--scale-case", nargs=2, metavar=("N", "BOX"), help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.scale_case:
         n, box = int(a.scale_case[0]), float(a.scale_case[1])
-        print(json.dumps(_scale_case(n, box, a.states)))
+        print(json.dumps(_scale_case(n, box, a.states, a.rounds)))
         return
 
     from uavbench.benchmark.collision import ExactChecker, make_checker
@@ -224,8 +250,8 @@ def main() -> None:
         t0 = time.perf_counter()
         chk = make_checker(w, kind)
         build = time.perf_counter() - t0
-        s3 = _time_checks(w, chk, a.states, 3.0)
-        s20 = _time_checks(w, make_checker(w, kind), a.states // 4, 20.0)
+        s3 = _time_checks(w, chk, a.states, 3.0, a.rounds)
+        s20 = _time_checks(w, make_checker(w, kind), a.states // 4, 20.0, a.rounds)
         dense[kind] = s3 | {"build_s": build}
         clear = f"{s3['clearance_us']:>14.2f}" if kind == "exact" else ""
         print(
@@ -239,7 +265,7 @@ def main() -> None:
         f"(goal ≤ {GOAL_COUNT_US * 1e3:.0f} ns: {_verdict(count_us, GOAL_COUNT_US)})"
     )
     for cell in (1.0, 1.5, 2.0, 3.0, 4.0, 6.0):
-        s3 = _time_checks(w, ExactChecker(w, cell_size=cell), a.states // 2, 3.0)
+        s3 = _time_checks(w, ExactChecker(w, cell_size=cell), a.states // 2, 3.0, a.rounds)
         label = f"exact, cell {cell} m"
         print(f"{label:<22}{s3['state_us']:>10.2f}{s3['segment_us']:>17.2f}")
 
@@ -253,7 +279,7 @@ def main() -> None:
         table = {}
         for n in SCALE_COUNTS:
             for box in SCALE_BOXES:
-                r = table[n, box] = _run_scale_case(n, box, a.states)
+                r = table[n, box] = _run_scale_case(n, box, a.states, a.rounds)
                 print(
                     f"{n:>10}{box:>8.0f}{r['build_s']:>9.3f}{r['index_mb']:>10.1f}"
                     f"{r['peak_rss_mb']:>9.0f}{r['state_us']:>10.2f}{r['segment_us']:>12.2f}"

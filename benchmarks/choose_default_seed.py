@@ -1,4 +1,4 @@
-"""How the default world seed of ``dense250`` was chosen (SPEC §1).
+"""How the default world seed of ``dense250`` was chosen (docs/world.md).
 
 For world seeds 0..N-1 of the 250-cylinder generator, this script reports whether the
 straight start-goal segment is blocked and the best path length that OMPL's
