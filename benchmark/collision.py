@@ -218,7 +218,7 @@ class ExactChecker(_Counted):
                     flat[key] = cands
                 self._levels.append((inv_h, nx, ny, flat))
             else:
-                self._levels.append((inv_h, nx, ny, _SparseCells(cells)))
+                self._levels.append((inv_h, nx, ny, cells))
         self._trees: list | None = None
         self._init_near_index()
 
@@ -279,6 +279,7 @@ class ExactChecker(_Counted):
     # ---- states
 
     def in_bounds(self, p: Sequence[float]) -> bool:
+        """True if ``p`` lies inside the world's bounds (closed box)."""
         lo, hi = self._lo, self._hi
         if self.dim == 3:
             return lo[0] <= p[0] <= hi[0] and lo[1] <= p[1] <= hi[1] and lo[2] <= p[2] <= hi[2]
@@ -815,13 +816,13 @@ class _SparseCells(dict):
 
 def _group(
     keys: np.ndarray, members: np.ndarray, records: list, *, ordered: bool = False
-) -> dict[int, tuple]:
+) -> _SparseCells:
     """``{key: tuple of records[m] for the members of key, in index order}``.
 
     ``ordered``: the pairs are already sorted by key, then member.
     """
     if len(keys) == 0:
-        return {}
+        return _SparseCells()
     if not ordered:
         order = np.lexsort((members, keys))
         keys = keys[order]
@@ -829,9 +830,10 @@ def _group(
     recs = [records[m] for m in members.tolist()]
     uniq, first = np.unique(keys, return_index=True)
     ends = first[1:].tolist() + [len(keys)]
-    return {
-        key: tuple(recs[s:e]) for key, s, e in zip(uniq.tolist(), first.tolist(), ends, strict=True)
-    }
+    return _SparseCells(
+        (key, tuple(recs[s:e]))
+        for key, s, e in zip(uniq.tolist(), first.tolist(), ends, strict=True)
+    )
 
 
 def _as3(p: Sequence[float], dim: int) -> np.ndarray:
