@@ -165,7 +165,8 @@ class ExactChecker(_Counted):
     world : CylinderWorld
     cell_size : float, optional
         Validity cell edge, metres. Default: the median inflated radius of the obstacles
-        (the fastest on ``dense250``, measured by ``benchmarks/bench_collision.py``).
+        (on ``dense250``, 2.27 m: inside the flat optimum that
+        ``benchmarks/bench_collision.py`` sweeps, where 1 m cells are clearly slower).
 
     Attributes
     ----------

@@ -98,9 +98,9 @@ SAFETY_MARGIN_M = 0.5  # the paper's minimum safety distance
 #: city or region, while float spacing stays below 2 nm and grid cell keys stay machine
 #: integers).
 MAX_COORDINATE_M = 1e7
-#: Most cylinders in a world. 100,000 (a 13 MB world file) load and index in seconds and
-#: take about 0.4 GB per process; a million took minutes and 4 GB (docs/world.md,
-#: "Limits"), so the generator and the loader refuse more instead of running that long.
+#: Most cylinders in a world. 100,000 (an 11 MB world file) load and index in seconds and
+#: take under 0.5 GB per process; a million took two minutes and 3.5 GB (docs/world.md,
+#: "Limits and bad input"), so the generator and the loader refuse more instead.
 MAX_CYLINDERS = 100_000
 #: Largest world seed (it is stored as a signed 64-bit integer in benchmark databases).
 MAX_SEED = 2**63 - 1
@@ -674,16 +674,17 @@ def load_world(path: str | os.PathLike) -> CylinderWorld:
 def _dumps(data: dict[str, Any]) -> str:
     """JSON text with one key, and one cylinder, per line.
 
-    Each line goes through json's C encoder; an indented dump of the whole object runs
-    the pure-Python one, measured ten times slower on 100,000 cylinders.
+    An indented dump runs json's pure-Python encoder; the whole cylinder list goes through
+    the C encoder in one call instead and is then split between entries (they hold only
+    numbers, so ``"}, {"`` occurs nowhere else): measured 2.5 times faster on 100,000
+    cylinders.
     """
     parts = []
     for key, value in data.items():
+        text = json.dumps(value)
         if key == "cylinders" and value:
-            body = ",\n".join("  " + json.dumps(c) for c in value)
-            parts.append(f" {json.dumps(key)}: [\n{body}\n ]")
-        else:
-            parts.append(f" {json.dumps(key)}: {json.dumps(value)}")
+            text = "[\n  " + text[1:-1].replace("}, {", "},\n  {") + "\n ]"
+        parts.append(f" {json.dumps(key)}: {text}")
     return "{\n" + ",\n".join(parts) + "\n}\n"
 
 

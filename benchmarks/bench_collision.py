@@ -264,10 +264,12 @@ def main() -> None:
         f"counting one check (state_checks += 1): {count_us * 1e3:.1f} ns "
         f"(goal ≤ {GOAL_COUNT_US * 1e3:.0f} ns: {_verdict(count_us, GOAL_COUNT_US)})"
     )
-    for cell in (1.0, 1.5, 2.0, 3.0, 4.0, 6.0):
+    default_cell = ExactChecker(w).cell_size
+    for cell in sorted((1.0, 1.5, 2.0, 3.0, 4.0, 6.0, default_cell)):
         s3 = _time_checks(w, ExactChecker(w, cell_size=cell), a.states // 2, 3.0, a.rounds)
-        label = f"exact, cell {cell} m"
+        label = f"exact, cell {cell:.2f} m" + (" *" if cell == default_cell else "")
         print(f"{label:<22}{s3['state_us']:>10.2f}{s3['segment_us']:>17.2f}")
+    print("  (* the default: the median inflated radius)")
 
     if not a.no_scale:
         print()
