@@ -38,7 +38,7 @@ from pathlib import Path
 from typing import Any
 
 from .config import BenchConfig, ConfigError, WorldSpec, load_worlds, split_variant
-from .world import CylinderWorld, world_to_dict
+from .world import CylinderWorld, WorldError, check_goal_tolerance, world_to_dict
 
 __all__ = ["ShardResult", "SweepResult", "run_sweep", "validate_sweep"]
 
@@ -147,6 +147,11 @@ def validate_sweep(cfg: BenchConfig) -> list[tuple[str, CylinderWorld, WorldSpec
 
     quiet_ompl("error")
     worlds = load_worlds(cfg)
+    for _, world, _ in worlds:  # every world, not only the first, before any work
+        try:
+            check_goal_tolerance(world, cfg.goal_tolerance)
+        except WorldError as exc:
+            raise ConfigError(str(exc)) from None
     variants = {name: split_variant(name) for name in cfg.planners}
     for base, _ in variants.values():
         registry.resolve(base)
