@@ -27,7 +27,7 @@ from typing import Any
 
 from ompl import base as ob
 
-from ..planners import registry
+from ..planners import HasLastError, HasParamsRecord, HasProgress, HasStats, registry
 
 __all__ = ["STOP_REASONS", "FailedPlanner", "InstrumentedPlanner", "RunRecord", "parse_settings"]
 
@@ -296,7 +296,7 @@ class InstrumentedPlanner(ob.Planner):
         if not isinstance(status, ob.PlannerStatus):
             rec.error = rec.error or f"solve returned {type(status).__name__}"
             status = ob.PlannerStatus(ob.PlannerStatus.CRASH)
-        err = getattr(self.inner, "last_error", None)
+        err = self.inner.last_error if isinstance(self.inner, HasLastError) else None
         if err and not rec.error:
             rec.error = str(err)
         if rec.error is None and status == ob.PlannerStatus.CRASH:
@@ -316,17 +316,17 @@ class InstrumentedPlanner(ob.Planner):
         if not self.is_python:
             return
         rec = self.record
-        if not hasattr(self.inner, "stats"):
-            return
-        try:
-            rec.planner_stats = dict(self.inner.stats())
-        except Exception as exc:
-            rec.planner_stats = {}
-            rec.error = rec.error or f"stats() failed: {exc!r}"
-        try:
-            rec.planner_progress = [(float(t), float(c)) for t, c in self.inner.progress()]
-        except Exception:
-            rec.planner_progress = []
+        if isinstance(self.inner, HasStats):
+            try:
+                rec.planner_stats = dict(self.inner.stats())
+            except Exception as exc:
+                rec.planner_stats = {}
+                rec.error = rec.error or f"stats() failed: {exc!r}"
+        if isinstance(self.inner, HasProgress):
+            try:
+                rec.planner_progress = [(float(t), float(c)) for t, c in self.inner.progress()]
+            except Exception:
+                rec.planner_progress = []
 
     def graph_size(self) -> tuple[int, int]:
         """(states, motions) of the inner planner's graph for the last run."""
@@ -339,7 +339,7 @@ class InstrumentedPlanner(ob.Planner):
 
     def settings(self) -> dict[str, str]:
         """The inner planner's parameters, for ``plannerConfigs.settings``."""
-        if hasattr(self.inner, "params_record"):
+        if isinstance(self.inner, HasParamsRecord):
             try:
                 return {str(k): str(v) for k, v in self.inner.params_record().items()}
             except Exception:

@@ -18,7 +18,7 @@ from .benchmark.collision import ExactChecker
 from .benchmark.instrument import InstrumentedPlanner
 from .benchmark.ompl_setup import DEFAULT_GOAL_TOLERANCE_M, build_problem, path_points, quiet_ompl
 from .benchmark.world import CylinderWorld
-from .planners import registry
+from .planners import HasParams, HasStats, registry
 
 __all__ = ["PlanResult", "plan_once", "seed_ompl"]
 
@@ -171,7 +171,7 @@ def plan_once(
             keep_planner,
         )
     applied: dict[str, Any] = {}
-    if planner_seed is not None and hasattr(planner, "set_param"):
+    if planner_seed is not None and isinstance(planner, HasParams):
         planner.set_param("seed", planner_seed)
         applied["seed"] = planner_seed
     if params:
@@ -201,7 +201,7 @@ def plan_once(
         error = "planner returned a path that fails the exact collision check"
         solved = False
     stats = {}
-    if hasattr(planner, "stats"):
+    if isinstance(planner, HasStats):
         try:
             stats = dict(planner.stats())
         except Exception as exc:  # a user's planner must not spoil the result

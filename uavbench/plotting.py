@@ -12,6 +12,7 @@ import os
 import numpy as np
 
 from .benchmark.plot_world import draw_world
+from .planners import HasRawPoints, HasTrees, planner_data_trees
 
 __all__ = ["plan_figure", "plot_plan"]
 
@@ -27,8 +28,7 @@ def _segments(points: np.ndarray, parent: np.ndarray) -> np.ndarray:
 def _paths(result, planner) -> tuple[np.ndarray | None, np.ndarray | None]:
     """(raw path, greedy path); the greedy one is None for planners without a shortcut."""
     final = np.asarray(result.waypoints, dtype=float) if result.waypoints else None
-    raw_fn = getattr(planner, "raw_points", None)
-    raw = raw_fn() if callable(raw_fn) else None
+    raw = planner.raw_points() if isinstance(planner, HasRawPoints) else None
     if raw is None:
         return final, None
     return raw, final
@@ -36,10 +36,8 @@ def _paths(result, planner) -> tuple[np.ndarray | None, np.ndarray | None]:
 
 def _trees(planner) -> list[tuple[np.ndarray, np.ndarray]]:
     """The planner's search trees: ``trees()`` for ours, ``PlannerData`` for OMPL's."""
-    trees_fn = getattr(planner, "trees", None)
-    if callable(trees_fn):
-        return list(trees_fn())
-    from .planners import planner_data_trees
+    if isinstance(planner, HasTrees):
+        return list(planner.trees())
 
     try:
         return planner_data_trees(planner)
