@@ -46,19 +46,30 @@ def _available() -> dict[str, object]:
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # one line, exit 2 (argparse's own convention)
-        self.exit(2, f"uavbench {self.prog.split()[-1]}: error: {message}\n")
+        self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = "*") -> argparse.ArgumentParser:
+    """The parser; only ``command``'s arguments are declared ("*": every command's).
+
+    Declaring a command's arguments can import its room (choices come from there), so
+    ``uavbench --help`` and ``uavbench plan ...`` declare no other command's.
+    """
     parser = _Parser(prog="uavbench", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"uavbench {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for cmd, mod in _available().items():
         p = sub.add_parser(cmd, help=mod.HELP, description=mod.HELP)
-        mod.add_arguments(p)
+        if command in ("*", cmd):
+            mod.add_arguments(p)
         p.set_defaults(_run=mod.run)
     return parser
+
+
+def _command(argv: list[str]) -> str | None:
+    """The subcommand named on the command line (None: none named, e.g. ``--help``)."""
+    return next((a for a in argv if not a.startswith("-")), None)
 
 
 def _log_to_stdout() -> None:
@@ -79,7 +90,8 @@ def main(argv: list[str] | None = None) -> int:
     # directory, as with `python -m` (appended: never shadows installed packages)
     if os.getcwd() not in sys.path:
         sys.path.append(os.getcwd())
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = build_parser(_command(argv)).parse_args(argv)
     try:
         code = int(args._run(args))
     except InputError as exc:

@@ -25,9 +25,8 @@ Every stage is a function of a typed :class:`Context`; presets are injectable
 
 from __future__ import annotations
 
-import argparse
-import json
 import logging
+import math
 import time
 import traceback
 from collections.abc import Callable, Mapping
@@ -345,70 +344,56 @@ def stage_illustrate(ctx: Context) -> dict[str, str]:
 
 
 def stage_trajectory(ctx: Context) -> dict[str, str]:
-    from .commands import trajectory as cmd
+    from . import flows
 
     tdir = ctx.out / "trajectory"
     tdir.mkdir(exist_ok=True)
-    args = argparse.Namespace(
-        path=str(ctx.out / "path.json"),
-        world=str(ctx.out / "world.json"),
-        seed=None,
-        cylinders=None,
-        dim=ctx.world.dim,
-        out=str(tdir / "traj.json"),
-        samples=str(tdir / "traj.csv"),
-        sample_dt=0.01,
-        plot=str(tdir / "trajectory.png"),
-        lambda_snap=1.0,
-        lambda_jerk=1.0,
-        speed=2.0,
-        accel=1.0,
-        timing="average",
-        solver=None,
-        constraints="none",
-        order=7,
-        max_resolve=10,
+    result = flows.make_trajectory(ctx.path, ctx.world)
+    flows.save_trajectory(
+        result,
+        ctx.world,
+        ctx.path,
+        tdir / "traj.json",
+        samples=tdir / "traj.csv",
+        plot=tdir / "trajectory.png",
+        path_file="../path.json",
+        planner=ctx.winner.planner,
     )
-    code = cmd.run(args)
-    data = json.loads((tdir / "traj.json").read_text())
-    if code != 0:
-        raise StageError(f"trajectory is {data.get('status')}: {data.get('error') or ''}")
+    if result.status.value != "feasible":
+        raise StageError(f"trajectory is {result.status.value}: {result.error or ''}")
     return {"traj": str(tdir / "traj.json"), "plot": str(tdir / "trajectory.png")}
 
 
+#: The main job's flights: (folder suffix, disturbance on, its duration s or None for the
+#: default pulse, limits). The paper's case (pulse, no limits), undisturbed, the pulse
+#: under realistic limits, and the persistent stress test.
+FLIGHTS = (
+    ("nominal", False, None, "none"),
+    ("disturbed", True, None, "none"),
+    ("disturbed_realistic", True, None, "realistic"),
+    ("persistent", True, math.inf, "none"),
+)
+#: The controllers flown, each on every flight.
+CONTROLLERS = ("prescribed", "baseline")
+
+
 def stage_track(ctx: Context) -> dict[str, str]:
-    import math
+    from . import flows
 
-    from .commands import track as cmd
-    from .control.disturbance import DEFAULT_PULSE_S
-
-    # (folder, disturbance on, its duration s, limits): the paper's case (pulse, no
-    # limits), undisturbed, under realistic limits, and the persistent stress test
-    flights = (
-        ("nominal", False, DEFAULT_PULSE_S, "none"),
-        ("disturbed", True, DEFAULT_PULSE_S, "none"),
-        ("disturbed_realistic", True, DEFAULT_PULSE_S, "realistic"),
-        ("persistent", True, math.inf, "none"),
-    )
+    traj = ctx.out / "trajectory" / "traj.json"
     outputs = {}
-    for controller in ("prescribed", "baseline"):
-        for name, dist, dist_s, limits in flights:
+    for controller in CONTROLLERS:
+        for name, dist, dist_s, limits in FLIGHTS:
             d = ctx.out / "tracking" / f"{controller}_{name}"
-            args = argparse.Namespace(
-                trajectory=str(ctx.out / "trajectory" / "traj.json"),
-                out=str(d),
+            params = flows.TrackParams(
                 controller=controller,
                 disturbance=dist,
-                disturbance_duration=dist_s,
+                disturbance_duration_s=dist_s,
                 limits=limits,
-                feedforward=None,
-                duration=None,
-                rate=1000.0,
             )
-            cmd.run(args)  # a saturated or diverged flight is a result, reported as such
-            if not (d / "metrics.json").exists():
-                raise StageError(f"tracking {controller} wrote no metrics")
-            outputs[d.name] = str(d / "metrics.json")
+            # a saturated or diverged flight is a result, reported as such
+            result, metrics = flows.track(traj, params)
+            outputs[d.name] = str(flows.save_tracking(result, metrics, d, trajectory_file=traj))
     return outputs
 
 
