@@ -77,18 +77,6 @@ def a12(x: Sequence[float], y: Sequence[float]) -> float:
     return float((r1 / m - (m + 1) / 2) / n)
 
 
-def a12_magnitude(a: float) -> str:
-    """Vargha & Delaney's thresholds on |A - 0.5|: negligible/small/medium/large."""
-    d = abs(a - 0.5)
-    if d < 0.06:
-        return "negligible"
-    if d < 0.14:
-        return "small"
-    if d < 0.21:
-        return "medium"
-    return "large"
-
-
 def median_ci(x: Sequence[float], confidence: float = CONFIDENCE) -> tuple[float, float, float]:
     """Median with a distribution-free order-statistic interval (binomial ranks).
 

@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from ompl import base as ob
@@ -58,45 +59,14 @@ def test_motion_validator_is_exact_not_discretised():
         pb.close()
 
 
-_SCRIPT = r"""
-import json, sys
-from ompl import base as ob, geometric as og
-from uavbench.benchmark.collision import FCLChecker
-from uavbench.benchmark.ompl_setup import build_problem, path_points, quiet_ompl
-from uavbench.benchmark.world import default_world
-from uavbench.planners import allocate
-from uavbench.planning import seed_ompl
-
-def main(name, runs):
-    quiet_ompl("error")
-    seed_ompl(12345)
-    world = default_world()
-    ref = FCLChecker(world)
-    out = []
-    for _ in range(runs):
-        pb = build_problem(world)
-        pb.ss.setPlanner(allocate(name, pb.si))
-        pdef = pb.ss.getProblemDefinition()
-        pdef.getOptimizationObjective().setCostThreshold(ob.Cost(float("inf")))
-        # stop at the first exact solution (AORRTC ignores the cost threshold)
-        ptc = ob.plannerOrTerminationCondition(
-            ob.timedPlannerTerminationCondition(2.0), ob.exactSolnPlannerTerminationCondition(pdef)
-        )
-        pb.ss.solve(ptc)
-        solved = pb.ss.haveExactSolutionPath()
-        pts = path_points(og.PathGeometric(pb.ss.getSolutionPath()), 3) if solved else []
-        out.append({"solved": bool(solved), "fine_valid": bool(pts) and ref.path_valid(pts)})
-        pb.close()
-    print(json.dumps(out))
-
-main(sys.argv[1], int(sys.argv[2]))
-"""
+#: solves dense250 with one built-in, each run bounded by a check budget
+_SCRIPT = Path(__file__).parent / "scripts" / "solve_builtin.py"
 
 
 @pytest.mark.parametrize("name", BUILTIN_PLANNERS)
 def test_builtin_planners_solve_dense250(name):
     proc = subprocess.run(
-        [sys.executable, "-c", _SCRIPT, name, str(RUNS)],
+        [sys.executable, str(_SCRIPT), name, str(RUNS)],
         capture_output=True,
         text=True,
         timeout=300,

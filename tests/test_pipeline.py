@@ -197,3 +197,30 @@ def test_html_is_self_contained_with_every_image(run_dir):
     assert html.count("<img ") == len(images)
     assert html.count('src="data:image/png;base64,') == len(images)
     assert "<table>" in html and "</html>" in html
+
+
+def test_a_moved_run_folder_still_reads(run_dir, tmp_path):
+    """No file of a run names the folder's absolute path; a moved copy still resolves."""
+    import shutil
+
+    out, _ = run_dir
+    moved = tmp_path / "elsewhere" / "run"
+    shutil.copytree(out, moved)
+    old = str(out.resolve())
+    texts = [p for p in moved.rglob("*") if p.suffix in (".json", ".md", ".html", ".log", ".txt")]
+    assert len(texts) > 20
+    for p in texts:
+        assert old not in p.read_text(errors="replace"), p.relative_to(moved)
+    md = (moved / "index.md").read_text()
+    for rel in re.findall(r"\]\(([^)]+)\)", md):  # images and links
+        assert (moved / rel).exists(), rel
+    status = json.loads((moved / "pipeline.json").read_text())
+    assert (moved / status["bench_out"] / "benchmark.db").is_file()
+    traj = json.loads((moved / "trajectory" / "traj.json").read_text())
+    assert (moved / "trajectory" / traj["path_file"]).is_file()
+    for m in (moved / "tracking").glob("*/metrics.json"):
+        assert (m.parent / json.loads(m.read_text())["trajectory"]).is_file()
+    from uavbench.index import write_index
+
+    write_index(moved)  # the index rebuilds from the moved files alone
+    assert (moved / "index.md").read_text().count("|") > 100
