@@ -36,6 +36,7 @@ from .results import (
     planner_order,
     resolve_effort,
 )
+from .sensitivity import sensitivity_figures
 from .tables import (
     ENDINGS_HEADER,
     ENDINGS_NOTE,
@@ -212,6 +213,17 @@ def write_report(
             ["planner"] + plist,
             comparison_table(rt, plist, "rel_best" if name == "pooled" else "length"),
         )
+    sweeps = sensitivity_figures(runs, out)
+    if sweeps:
+        rep.h("Sensitivity to swept parameters")
+        rep.p(
+            "Each figure shows one planner parameter swept over the variants of this "
+            "sweep (the other parameters fixed): success with its Wilson 95 % interval, "
+            "and the median time to first solution, final length and checks with "
+            "order-statistic 95 % intervals, against the parameter's value, one line per world."
+        )
+        for png in sweeps:
+            rep.image(png, f"Sensitivity: {png.stem.removeprefix('sensitivity_')}")
     for kind, val in rep.blocks:
         if kind == "img":
             compact_png(val[0])
