@@ -14,6 +14,7 @@ import pandas as pd
 from . import stats
 
 __all__ = [
+    "DETERMINISTIC_UNDER_BUDGET",
     "ENDINGS_HEADER",
     "ENDINGS_NOTE",
     "STATUS_LABELS",
@@ -26,6 +27,7 @@ __all__ = [
     "median_iqr",
     "methods_paragraph",
     "summary_rows",
+    "verified_deterministic",
 ]
 
 
@@ -197,6 +199,33 @@ def crash_messages(runs: pd.DataFrame) -> list[str]:
     return [f"{p}: {n} × {msg}" for (p, msg), n in counts.items()]
 
 
+#: Planners measured to give identical runs under a check budget on any worker count and
+#: under CPU load (tests/benchmark/test_reproducible.py, tests/planners/test_determinism.py;
+#: docs/reproducibility.md). ``X+greedy`` and variants ``X[k=v]`` inherit X's.
+DETERMINISTIC_UNDER_BUDGET = frozenset(
+    {
+        "RRTstar",
+        "InformedRRTstar",
+        "RRTConnect",
+        "AORRTC",
+        "BITstar",
+        "SORRTstar",
+        "PRRTstar",
+        "BDIPRRTstar",
+        "BiTRRT",
+        "BiTRRTclearance",
+    }
+)
+
+
+def verified_deterministic(label: str) -> bool:
+    """Whether planner ``label`` is one whose determinism under a budget was measured."""
+    base = label.split("[", 1)[0]
+    while base.endswith("+greedy"):
+        base = base.removesuffix("+greedy")
+    return base in DETERMINISTIC_UNDER_BUDGET
+
+
 def methods_paragraph(
     config: dict[str, Any] | None, runs: pd.DataFrame, *, effort: int | None = None
 ) -> str:
@@ -258,11 +287,20 @@ def methods_paragraph(
     )
     budget = config.get("bench", {}).get("budget_checks") if config else None
     if budget:
+        unverified = sorted(p for p in runs["planner"].unique() if not verified_deterministic(p))
         parts.append(
             f"Runs ended at a budget of {budget} collision checks (state + segment), checked "
             "once per planner iteration, with the time limit as a safety cap: a run's result "
             "does not depend on how fast or how busy the machine was, and the same seeds give "
-            "the same runs on any machine (time columns aside)."
+            "the same runs on any machine (time columns aside). This was verified for every "
+            "built-in and every planner of ours"
+            + (
+                f"; not for {', '.join(unverified)}, whose determinism under a budget is "
+                "unknown (it holds only for a planner that draws from OMPL's RNG or its own "
+                "seed and decides nothing on elapsed time)."
+                if unverified
+                else "."
+            )
         )
     parts.append(
         f"The tables compare every run as it stood after {effort} collision checks (equal "
