@@ -5,7 +5,8 @@ Schema (every key optional; unknown keys are errors)::
     planners = ["RRTstar", "InformedRRTstar", "BDIPRRTstar+greedy"]
     runs = 20                 # runs per planner and world
     time = 1.0                # seconds per run
-    workers = 1               # worker processes
+    workers = 1               # local Dask worker processes (when no scheduler is given)
+    runs_per_shard = 10       # runs per block (one task, one fresh process, one seed)
     out = "reports/bench"     # output folder
     seed = 1                  # base seed; every shard's OMPL seed derives from it
     goal_tolerance = 0.5      # m
@@ -23,6 +24,21 @@ Schema (every key optional; unknown keys are errors)::
     [params.BDIPRRTstar]      # planner parameters by registry name
     k_e = 1.5
 
+    # where the blocks run (at most one of these three; default: a local cluster)
+    scheduler = "tcp://10.0.0.5:8786"     # an existing Dask scheduler
+    scheduler_file = "scheduler.json"     # or its scheduler file
+    [cluster]                             # or SLURM jobs started by dask-jobqueue
+    cores = 8                             # per job; one single-threaded worker per core
+    memory = "16GB"                       # per job
+    walltime = "02:00:00"
+    partition = "compute"                 # (or queue = ...)
+    jobs = 4
+    job_extra_directives = ["--exclusive"]
+    job_script_prologue = ["source ~/venvs/uavbench/bin/activate"]
+
+Nothing about where blocks run changes what they compute: the engine keys are not part of
+a block's specification, so a sweep resumed on another engine keeps its finished blocks.
+
 A ``config.json`` written by a previous ``uavbench bench`` is also accepted (its
 ``bench`` object has this schema), so one command reruns an experiment.
 """
@@ -31,6 +47,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import tomllib
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -61,6 +78,86 @@ DEFAULT_PLANNERS = (
 
 class ConfigError(ValueError):
     """A malformed or inconsistent benchmark configuration (names the key)."""
+
+
+#: ``runs_per_shard`` default: a block of 10 runs costs one process start (about 0.3 s of
+#: imports and problem set-up, 3 % of ten 1 s runs), loses at most 10 runs to a crash or
+#: an interrupt, and splits the presets' 20 and 50 runs into 2 and 5 blocks so that two
+#: or more workers stay busy to the end (docs/harness.md).
+DEFAULT_RUNS_PER_SHARD = 10
+
+_SCHEDULER = re.compile(r"^(?:(tcp|tls)://)?(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(\d{1,5})$")
+
+#: the ``[cluster]`` table (dask-jobqueue's SLURMCluster) — key: (type, required)
+CLUSTER_KEYS: dict[str, tuple[type, bool]] = {
+    "cores": (int, True),
+    "memory": (str, True),
+    "processes": (int, False),
+    "walltime": (str, False),
+    "queue": (str, False),
+    "partition": (str, False),
+    "account": (str, False),
+    "jobs": (int, False),
+    "job_extra_directives": (list, False),
+    "job_script_prologue": (list, False),
+    "python": (str, False),
+    "local_directory": (str, False),
+    "log_directory": (str, False),
+    "interface": (str, False),
+}
+_WALLTIME = re.compile(r"^(\d+-)?\d{1,3}:\d{2}(:\d{2})?$")
+
+
+def validate_scheduler(address: str) -> str:
+    """``tcp://HOST:PORT``, ``tls://HOST:PORT`` or ``HOST:PORT`` (then tcp); returns the URL."""
+    m = _SCHEDULER.match(address.strip()) if isinstance(address, str) else None
+    if not m or not 0 < int(m.group(3)) < 65536:
+        raise ConfigError(
+            f"scheduler: expected tcp://HOST:PORT or tls://HOST:PORT (port 1-65535), "
+            f"got {address!r}"
+        )
+    return f"{m.group(1) or 'tcp'}://{m.group(2)}:{m.group(3)}"
+
+
+def validate_cluster(table: Any) -> dict[str, Any]:
+    """Check a ``[cluster]`` table (types, required keys, ranges); returns a copy."""
+    if not isinstance(table, dict):
+        raise ConfigError("cluster: must be a table ([cluster])")
+    unknown = sorted(set(table) - set(CLUSTER_KEYS))
+    if unknown:
+        raise ConfigError(
+            f"cluster.{unknown[0]}: unknown key (known: {', '.join(sorted(CLUSTER_KEYS))})"
+        )
+    for key, (typ, required) in CLUSTER_KEYS.items():
+        if key not in table:
+            if required:
+                raise ConfigError(f"cluster.{key}: required")
+            continue
+        v = table[key]
+        if isinstance(v, bool) or not isinstance(v, typ):
+            raise ConfigError(f"cluster.{key}: must be {typ.__name__}, got {v!r}")
+        if typ is int and v <= 0:
+            raise ConfigError(f"cluster.{key}: must be a positive integer, got {v!r}")
+        if typ is list and not all(isinstance(x, str) for x in v):
+            raise ConfigError(f"cluster.{key}: must be a list of strings")
+    if "queue" in table and "partition" in table:
+        raise ConfigError("cluster.partition: give queue or partition, not both")
+    if table.get("processes", 1) > table["cores"]:
+        raise ConfigError(
+            f"cluster.processes: at most cores ({table['cores']}), got {table['processes']}"
+        )
+    if "walltime" in table and not _WALLTIME.match(table["walltime"]):
+        raise ConfigError(f"cluster.walltime: expected [D-]HH:MM[:SS], got {table['walltime']!r}")
+    from dask.utils import parse_bytes
+
+    try:
+        if parse_bytes(table["memory"]) <= 0:
+            raise ValueError
+    except ValueError:
+        raise ConfigError(
+            f"cluster.memory: expected a size such as '16GB', got {table['memory']!r}"
+        ) from None
+    return {k: list(v) if isinstance(v, list) else v for k, v in table.items()}
 
 
 def split_variant(label: str) -> tuple[str, dict[str, str]]:
@@ -124,6 +221,18 @@ class BenchConfig:
     simplify: bool = False
     worlds: tuple[WorldSpec, ...] = (WorldSpec("builtin", "dense250"),)
     params: dict[str, dict[str, Any]] = field(default_factory=dict)
+    runs_per_shard: int = DEFAULT_RUNS_PER_SHARD
+    scheduler: str | None = None
+    scheduler_file: str | None = None
+    cluster: dict[str, Any] | None = None
+
+    @property
+    def engine(self) -> str:
+        """Where blocks run: ``scheduler``, ``scheduler_file``, ``cluster`` or ``local``."""
+        for key in ("scheduler", "scheduler_file", "cluster"):
+            if getattr(self, key) is not None:
+                return key
+        return "local"
 
     def validate(self) -> None:
         if not self.planners:
@@ -138,6 +247,20 @@ class BenchConfig:
                 raise ConfigError(f"{key}: must be a positive number, got {v!r}")
         if not (isinstance(self.workers, int) and self.workers > 0):
             raise ConfigError(f"workers: must be a positive integer, got {self.workers!r}")
+        rps = self.runs_per_shard
+        if isinstance(rps, bool) or not (isinstance(rps, int) and rps > 0):
+            raise ConfigError(f"runs_per_shard: must be a positive integer, got {rps!r}")
+        given = [k for k in ("scheduler", "scheduler_file", "cluster") if getattr(self, k)]
+        if len(given) > 1:
+            raise ConfigError(f"{given[1]}: give only one of scheduler, scheduler_file, cluster")
+        if self.scheduler is not None:
+            validate_scheduler(self.scheduler)
+        if self.scheduler_file is not None and not (
+            isinstance(self.scheduler_file, str) and self.scheduler_file.strip()
+        ):
+            raise ConfigError(f"scheduler_file: must be a file path, got {self.scheduler_file!r}")
+        if self.cluster is not None:
+            validate_cluster(self.cluster)
         if not isinstance(self.seed, int) or self.seed < 0:
             raise ConfigError(f"seed: must be an integer >= 0, got {self.seed!r}")
         if self.checker not in ("exact", "fcl"):
@@ -167,8 +290,13 @@ _SCALARS = (
     "memory_mb",
     "progress_interval",
     "simplify",
+    "runs_per_shard",
+    "scheduler",
+    "scheduler_file",
 )
-_KEYS = {*_SCALARS, "planners", "worlds", "seeds", "cylinders", "dim", "params"}
+#: where blocks run; giving one (in a file or as an override) replaces the others
+ENGINE_KEYS = ("workers", "scheduler", "scheduler_file", "cluster")
+_KEYS = {*_SCALARS, "planners", "worlds", "seeds", "cylinders", "dim", "params", "cluster"}
 
 
 def _world_specs_from(
@@ -213,7 +341,7 @@ def _from_mapping(data: dict[str, Any], base: Path) -> dict[str, Any]:
         raise ConfigError(f"{unknown[0]}: unknown key (known: {', '.join(sorted(_KEYS))})")
     out: dict[str, Any] = {}
     for key in _SCALARS:
-        if key in data:
+        if key in data and not (data[key] is None and key in ENGINE_KEYS):
             out[key] = data[key]
     if "planners" in data:
         p = data["planners"]
@@ -232,7 +360,16 @@ def _from_mapping(data: dict[str, Any], base: Path) -> dict[str, Any]:
         if not isinstance(params, dict) or not all(isinstance(v, dict) for v in params.values()):
             raise ConfigError("params: must be a table of tables ([params.PlannerName])")
         out["params"] = {k: dict(v) for k, v in params.items()}
-    for key, typ in (("runs", int), ("workers", int), ("seed", int)):
+    if data.get("cluster") is not None:
+        out["cluster"] = validate_cluster(data["cluster"])
+    for key in ("scheduler", "scheduler_file"):
+        if key in out and not isinstance(out[key], str):
+            raise ConfigError(f"{key}: must be a string, got {out[key]!r}")
+    if "scheduler" in out:
+        out["scheduler"] = validate_scheduler(out["scheduler"])
+    if "scheduler_file" in out and not Path(out["scheduler_file"]).is_absolute():
+        out["scheduler_file"] = str(base / out["scheduler_file"])
+    for key, typ in (("runs", int), ("workers", int), ("seed", int), ("runs_per_shard", int)):
         if key in out and (isinstance(out[key], bool) or not isinstance(out[key], typ)):
             raise ConfigError(f"{key}: must be an integer, got {out[key]!r}")
     if "simplify" in out and not isinstance(out["simplify"], bool):
@@ -276,10 +413,19 @@ def load_config(path: str | Path | None = None, **overrides: Any) -> BenchConfig
         )
     elif world_keys["cylinders"] is not None:
         raise ConfigError("cylinders: needs seeds")
+    if any(overrides.get(k) is not None for k in ENGINE_KEYS):
+        # an engine chosen on the command line replaces the file's (e.g. --workers 4 runs
+        # locally a sweep whose config.json was written on a cluster)
+        for key in ENGINE_KEYS[1:]:
+            fields.pop(key, None)
     for key, value in overrides.items():
         if value is not None:
             if key == "planners":
                 value = tuple(value)
+            if key == "scheduler":
+                value = validate_scheduler(value)
+            if key == "cluster":
+                value = validate_cluster(value)
             fields[key] = value
     cfg = replace(BenchConfig(), **fields)
     cfg.validate()

@@ -1,56 +1,101 @@
-"""Run a benchmark sweep: shards in worker processes → OMPL logs → SQLite database.
+"""Run a benchmark sweep: run blocks on Dask → OMPL logs → SQLite database.
 
-A sweep is one OMPL experiment per world (named after it). Each experiment is split
-into shards, one per planner, each run by :mod:`uavbench.benchmark.worker` in its own
-process (``--workers`` at a time; processes because our planners hold the GIL). Shard
-logs are OMPL logs (``saveResultsToFile``) under ``DIR/logs/shards/``; when all shards of
-an experiment are complete they are merged into ``DIR/logs/<experiment>.log`` (planner
-sections concatenated; the header is the first shard's, with the planner count and the
-total duration fixed). ``DIR/benchmark.db`` is built from the experiment logs with
-OMPL's own ``readBenchmarkLog`` and ``computeViews``, written to a temporary file and
-renamed.
+A sweep is one OMPL experiment per world (named after it). Each (world, planner) pair is
+split into *blocks* of ``runs_per_shard`` runs (:mod:`uavbench.benchmark.blocks`); each
+block is one Dask task that runs it in a fresh worker process
+(:mod:`uavbench.benchmark.engines`) and sends back the OMPL log and side data as bytes.
+This process is the only writer of the output folder, and it holds the folder's lock
+(:mod:`uavbench.benchmark.lock`) for the whole sweep:
 
-Robustness: a run that raises is recorded with status CRASH by the wrapper; a worker
-that dies (segfault, kill) loses only its shard (one planner on one world), which is
-reported, and the sweep goes on: the experiment's log then holds the other planners and
-the experiment is listed as incomplete. Rerunning with the same ``--out`` resumes: a shard
-whose log exists and whose specification hash matches is kept; the rest run.
+- ``DIR/logs/shards/<world>__<planner>__b<k>.log`` and ``.json``: each finished block,
+  checked (:func:`~uavbench.benchmark.blocks.check_block`) and written atomically;
+- ``DIR/logs/<world>.log``: each experiment merged from its blocks in a fixed order
+  (planners as configured, blocks in run order), whatever order they finished in;
+- ``DIR/benchmark.db``: OMPL's ``readBenchmarkLog`` and ``computeViews`` over those logs,
+  written to a temporary file and renamed;
+- ``DIR/config.json``: written last, it describes exactly what the database holds: the
+  configuration, every block (seed, spec hash, status, attempts, host, CPU, Dask worker,
+  start and end), the hosts and CPU models that ran them, versions and the command.
+
+The database is always built from every complete block on disk that matches the current
+configuration, so it never lacks one, and never mixes in blocks of other settings.
+
+Failures: a run that raises is recorded with status CRASH by the wrapper. A block whose
+process crashes (segfault, kill), times out (:func:`~uavbench.benchmark.blocks.
+block_timeout`) or returns a damaged log is retried once, then recorded as failed with its
+status, signal and stderr tail, and the sweep goes on. A block whose Dask worker dies is
+rerun elsewhere by the scheduler (``allowed-failures``); after that it is recorded as
+failed (``KilledWorker``). Ctrl-C or SIGTERM cancels what is pending, stops the workers,
+keeps every finished block (the database and config.json are written from them) and raises
+:class:`SweepInterrupted`. Rerunning with the same ``--out`` resumes: blocks whose files
+carry the current spec hash and pass the checks are kept; missing, stale or damaged ones
+run (damaged ones are reported).
 """
 
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import io
 import json
 import os
-import platform
-import queue
-import re
+import signal
 import sqlite3
 import subprocess
 import sys
 import threading
 import time
-import zlib
+import uuid
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .blocks import (
+    LogError,
+    OmplLog,
+    block_spec,
+    check_block,
+    load_block,
+    merge_experiment,
+    plan_blocks,
+    safe_name,
+    write_atomic,
+    write_block,
+)
 from .config import BenchConfig, ConfigError, WorldSpec, load_worlds, split_variant
+from .engines import Engine, host_info, open_engine, run_block
+from .lock import check_unlocked, output_lock
 from .world import CylinderWorld, world_to_dict
 
-__all__ = ["ShardResult", "SweepResult", "run_sweep", "validate_sweep"]
+__all__ = [
+    "ShardResult",
+    "Sweep",
+    "SweepError",
+    "SweepInterrupted",
+    "SweepResult",
+    "build_database",
+    "cpu_info",
+    "open_sweep",
+    "run_sweep",
+    "validate_sweep",
+]
 
-_SAFE = re.compile(r"[^A-Za-z0-9_.+-]")
+_safe = safe_name  # the file-name form of experiment and planner names
+
+#: block outcomes worth one more try (a crash, a timeout, damaged or missing output)
+RETRYABLE = frozenset({"crashed", "timeout", "no-output", "damaged", "error"})
+#: tries of a block before it is recorded as failed
+MAX_ATTEMPTS = 2
 
 
-def _safe(name: str) -> str:
-    return _SAFE.sub("_", name)
+class SweepError(RuntimeError):
+    """The sweep could not write its results (one line for the user)."""
 
 
 @dataclass
 class ShardResult:
+    """The outcome of one block (a shard of ``runs`` runs of a planner on a world)."""
+
     experiment: str
     planner: str
     log: Path
@@ -59,6 +104,19 @@ class ShardResult:
     returncode: int | None = None
     message: str = ""
     errors: list[dict[str, Any]] = field(default_factory=list)
+    block: int = 0
+    first_run: int = 0
+    runs: int = 0
+    status: str = "not-run"
+    signal: int | None = None
+    stderr: str = ""
+    attempts: int = 0
+    provenance: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def label(self) -> str:
+        last = self.first_run + self.runs - 1
+        return f"{self.experiment} / {self.planner} runs {self.first_run}-{last}"
 
 
 @dataclass
@@ -70,13 +128,16 @@ class SweepResult:
     shards: list[ShardResult]
     wall_time_s: float
     runs_done: int
+    interrupted: bool = False
+    hosts: list[str] = field(default_factory=list)
+    cpu_models: list[str] = field(default_factory=list)
 
     @property
     def failed_shards(self) -> list[ShardResult]:
         return [s for s in self.shards if not s.ok]
 
     def write_report(self, **kw) -> Path:
-        """The sweep's statistical report in ``out/report`` (missing shards listed)."""
+        """The sweep's statistical report in ``out/report`` (missing blocks listed)."""
         from .report import write_report
 
         return write_report(
@@ -86,6 +147,15 @@ class SweepResult:
             failures=[(s.experiment, s.planner, s.message) for s in self.failed_shards],
             **kw,
         )
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C or SIGTERM stopped the sweep; ``result`` holds what was kept."""
+
+    def __init__(self, result: SweepResult | None = None, signame: str = "SIGINT"):
+        super().__init__(signame)
+        self.result = result
+        self.signame = signame
 
 
 def _experiment_parameters(world: CylinderWorld, spec: WorldSpec) -> list[tuple[str, str, Any]]:
@@ -100,40 +170,6 @@ def _experiment_parameters(world: CylinderWorld, spec: WorldSpec) -> list[tuple[
     if world.seed is not None:
         params.insert(1, ("world_seed", "INTEGER", int(world.seed)))
     return params
-
-
-def _shard_seed(base: int, experiment: str, planner: str) -> int:
-    """Deterministic per-shard OMPL seed (> 0: OMPL ignores 0)."""
-    return zlib.crc32(f"{base}:{experiment}:{planner}".encode()) % 2_000_000_000 + 1
-
-
-def _shard_spec(
-    cfg: BenchConfig,
-    experiment: str,
-    world: CylinderWorld,
-    spec: WorldSpec,
-    planner: str,
-    log: Path,
-) -> dict[str, Any]:
-    s: dict[str, Any] = {
-        "experiment": experiment,
-        "world": world_to_dict(world),
-        "world_spec": spec.to_json(),
-        "planner": planner,
-        "params": cfg.params.get(planner, {}),
-        "runs": cfg.runs,
-        "time": cfg.time,
-        "memory_mb": cfg.memory_mb,
-        "goal_tolerance": cfg.goal_tolerance,
-        "checker": cfg.checker,
-        "progress_interval": cfg.progress_interval,
-        "simplify": cfg.simplify,
-        "ompl_seed": _shard_seed(cfg.seed, experiment, planner),
-        "experiment_parameters": _experiment_parameters(world, spec),
-    }
-    s["spec_hash"] = hashlib.sha256(json.dumps(s, sort_keys=True).encode()).hexdigest()[:16]
-    s["log"] = str(log)
-    return s
 
 
 def validate_sweep(cfg: BenchConfig) -> list[tuple[str, CylinderWorld, WorldSpec]]:
@@ -210,140 +246,11 @@ def _git_commit() -> dict[str, Any] | None:
 
 
 def cpu_info() -> dict[str, Any]:
-    model = platform.processor() or ""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {
-        "model": model,
-        "logical_cores": os.cpu_count(),
-        "usable_cores": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
-        "machine": platform.machine(),
-        "system": platform.platform(),
-        "python": sys.version.split()[0],
-        "host": platform.node(),
-    }
+    """The client machine (host, CPU model, cores, platform, Python)."""
+    return host_info()
 
 
-def _write_config(out: Path, cfg: BenchConfig, shards: list[dict[str, Any]], argv: list[str]):
-    data = {
-        "bench": cfg.to_json(),
-        "shards": [
-            {k: s[k] for k in ("experiment", "planner", "ompl_seed", "spec_hash", "log")}
-            for s in shards
-        ],
-        "versions": _package_versions(),
-        "git": _git_commit(),
-        "cpu": cpu_info(),
-        "command": argv,
-        "rerun": f"uavbench bench --config {out / 'config.json'} --out {out}",
-        "written_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
-    }
-    tmp = out / ".config.json.tmp"
-    tmp.write_text(json.dumps(data, indent=1) + "\n")
-    os.replace(tmp, out / "config.json")
-
-
-def _shard_complete(spec: dict[str, Any]) -> bool:
-    log = Path(spec["log"])
-    side = log.with_suffix(".json")
-    if not (log.exists() and side.exists()):
-        return False
-    try:
-        return json.loads(side.read_text()).get("spec_hash") == spec["spec_hash"]
-    except (OSError, json.JSONDecodeError):
-        return False
-
-
-def _reader(stream, q: queue.Queue, key: int) -> None:
-    for line in iter(stream.readline, ""):
-        q.put((key, line))
-    q.put((key, None))
-
-
-def _run_shards(
-    todo: list[dict[str, Any]], workers: int, progress, shard_dir: Path
-) -> dict[int, tuple[int, str]]:
-    """Run shard specs in worker processes; returns {index: (returncode, stderr tail)}."""
-    from .worker import PROGRESS_PREFIX
-
-    q: queue.Queue = queue.Queue()
-    pending = list(range(len(todo)))
-    running: dict[int, tuple[subprocess.Popen, Path, Path]] = {}
-    finished: dict[int, tuple[int, str]] = {}
-    env = dict(os.environ, PYTHONUNBUFFERED="1", MPLBACKEND="Agg")
-    while pending or running:
-        while pending and len(running) < workers:
-            i = pending.pop(0)
-            spec_file = shard_dir / f"{Path(todo[i]['log']).stem}.spec.json"
-            spec_file.write_text(json.dumps(todo[i]))
-            err_file = spec_file.with_suffix(".stderr")
-            errf = err_file.open("w")
-            proc = subprocess.Popen(
-                # -P: a source checkout in the working directory must not shadow the
-                # installed package (the worker adds the directory back, last, for plugins)
-                [sys.executable, "-P", "-m", "uavbench.benchmark.worker", str(spec_file)],
-                stdout=subprocess.PIPE,
-                stderr=errf,
-                stdin=subprocess.DEVNULL,
-                text=True,
-                env=env,
-            )
-            errf.close()
-            running[i] = (proc, spec_file, err_file)
-            threading.Thread(target=_reader, args=(proc.stdout, q, i), daemon=True).start()
-        try:
-            key, line = q.get(timeout=0.2)
-        except queue.Empty:
-            continue
-        if line is None:
-            proc, spec_file, err_file = running.pop(key)
-            rc = proc.wait()
-            tail = ""
-            try:
-                text = err_file.read_text().strip()
-                tail = text.splitlines()[-1] if text else ""
-                if rc == 0 and not text:
-                    err_file.unlink()
-            except OSError:
-                pass
-            if rc == 0:
-                spec_file.unlink(missing_ok=True)
-            finished[key] = (rc, tail)
-            continue
-        if line.startswith(PROGRESS_PREFIX) and progress is not None:
-            progress.update(1)
-    return finished
-
-
-# ---------------------------------------------------------------------------- log merge
-
-
-def merge_logs(shard_logs: list[Path], out: Path) -> None:
-    """Merge single-planner OMPL logs of one experiment into one OMPL log."""
-    headers, bodies, total = [], [], 0.0
-    for p in shard_logs:
-        lines = p.read_text().splitlines(keepends=True)
-        k = next(i for i, ln in enumerate(lines) if re.fullmatch(r"\d+ planners\n?", ln))
-        headers.append(lines[:k])
-        bodies.append("".join(lines[k + 1 :]))
-        for ln in lines[:k]:
-            m = re.fullmatch(r"([-+0-9.eE]+) seconds spent to collect the data\n?", ln)
-            if m:
-                total += float(m.group(1))
-    head = []
-    for ln in headers[0]:
-        if ln.endswith("seconds spent to collect the data\n"):
-            ln = f"{total!r} seconds spent to collect the data\n"
-        head.append(ln)
-    text = "".join(head) + f"{len(bodies)} planners\n" + "".join(bodies)
-    tmp = out.with_name(out.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, out)
+# ---------------------------------------------------------------------------- the database
 
 
 def build_database(logs: list[Path], db: Path) -> None:
@@ -360,7 +267,417 @@ def build_database(logs: list[Path], db: Path) -> None:
     os.replace(tmp, db)
 
 
-# ---------------------------------------------------------------------------- the sweep
+def _remove_temporaries(out: Path) -> None:
+    """Temporary files a killed writer left behind (we hold the lock: none is live)."""
+    for folder in (out, out / "logs", out / "logs" / "shards"):
+        if folder.is_dir():
+            for p in folder.glob("*.tmp"):
+                p.unlink(missing_ok=True)
+            for p in folder.glob(".*.tmp"):
+                p.unlink(missing_ok=True)
+
+
+def _build(logs: list[Path], db: Path) -> None:
+    try:
+        build_database(logs, db)
+    except Exception as exc:
+        raise SweepError(f"could not build {db}: {type(exc).__name__}: {exc}") from exc
+    finally:
+        db.with_name(db.name + ".tmp").unlink(missing_ok=True)
+
+
+class _Progress:
+    """The bar of runs: per-run events from workers, reconciled when a block returns.
+
+    Events of an attempt that was given up, or that arrive after their block returned,
+    are ignored; a retried block starts again from zero.
+    """
+
+    def __init__(self, bar):
+        self.bar = bar
+        self.lock = threading.Lock()
+        self.shown: dict[str, int] = {}
+        self.attempt: dict[str, int] = {}
+        self.closed: set[str] = set()
+
+    def _show(self, name: str, n: int) -> None:
+        self.bar.update(n - self.shown.get(name, 0))
+        self.shown[name] = n
+
+    def event(self, event) -> None:
+        try:
+            name, attempt, j = event[1]
+        except (TypeError, ValueError):
+            return
+        with self.lock:
+            if (
+                name not in self.closed
+                and self.attempt.get(name, 1) == attempt
+                and j > self.shown.get(name, 0)
+            ):
+                self._show(name, j)
+
+    def retry(self, name: str, attempt: int) -> None:
+        with self.lock:
+            self.attempt[name] = attempt
+            self._show(name, 0)
+
+    def done(self, name: str, runs: int) -> None:
+        with self.lock:
+            self.closed.add(name)
+            self._show(name, runs)
+
+    def failed(self, name: str) -> None:
+        with self.lock:
+            self.closed.add(name)
+            self._show(name, 0)
+
+
+@contextlib.contextmanager
+def _signals_interrupt() -> Iterator[None]:
+    """SIGTERM (as SIGINT already does) raises KeyboardInterrupt in the main thread."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, _frame):
+        raise SweepInterrupted(signame=signal.Signals(signum).name)
+
+    old = {s: signal.signal(s, handler) for s in (signal.SIGTERM, signal.SIGINT)}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+class Sweep:
+    """A planned sweep with its engine and the output folder's lock (see :func:`open_sweep`)."""
+
+    def __init__(
+        self,
+        cfg: BenchConfig,
+        worlds: list[tuple[str, CylinderWorld, WorldSpec]],
+        engine: Engine,
+        argv: list[str],
+        notify: Callable[[str], None],
+    ):
+        self.cfg, self.engine, self.argv, self.notify = cfg, engine, argv, notify
+        self.out = Path(cfg.out)
+        self.shard_dir = self.out / "logs" / "shards"
+        self.specs: list[dict[str, Any]] = []
+        for experiment, world, wspec in worlds:
+            wdict = world_to_dict(world)
+            params = _experiment_parameters(world, wspec)
+            for planner in cfg.planners:
+                for k, (first, n) in enumerate(plan_blocks(cfg.runs, cfg.runs_per_shard)):
+                    self.specs.append(
+                        block_spec(
+                            cfg, experiment, wdict, wspec.to_json(), planner, k, first, n, params
+                        )
+                    )
+        self.experiments = list(dict.fromkeys(e for e, _, _ in worlds))
+
+    # -- running
+
+    def run(self, *, show_progress: bool = True) -> SweepResult:
+        """Run every block not already on disk; merge, build the database, write config.json.
+
+        Raises
+        ------
+        SweepInterrupted
+            On Ctrl-C or SIGTERM, after the finished blocks were merged and written.
+        SweepError
+            When the database cannot be written.
+        """
+        t0 = time.perf_counter()
+        self.shard_dir.mkdir(parents=True, exist_ok=True)
+        _remove_temporaries(self.out)
+        results: dict[str, ShardResult] = {}
+        parsed: dict[str, tuple[OmplLog, dict]] = {}
+        todo = []
+        for spec in self.specs:
+            got = load_block(self.shard_dir, spec)
+            if isinstance(got, tuple):
+                parsed[spec["name"]] = got
+                results[spec["name"]] = self._result(spec, "reused", side=got[1])
+            else:
+                if got not in ("missing", "stale"):
+                    self.notify(f"block {spec['name']}: {got}; running it again")
+                todo.append(spec)
+        runs_done, interrupted = 0, None
+        if todo:
+            try:
+                runs_done = self._execute(todo, results, parsed, show_progress)
+            except KeyboardInterrupt as exc:
+                interrupted = exc if isinstance(exc, SweepInterrupted) else SweepInterrupted()
+        for spec in todo:
+            results.setdefault(
+                spec["name"], self._result(spec, "not-run", message="interrupted before it ran")
+            )
+        res = self._finalize(results, parsed, runs_done, t0, interrupted is not None)
+        if interrupted is not None:
+            interrupted.result = res
+            raise interrupted
+        return res
+
+    def _result(self, spec, status, *, side=None, outcome=None, message="", attempts=0):
+        o = outcome or {}
+        side = side or {}
+        ok = status in ("complete", "reused")
+        return ShardResult(
+            experiment=spec["experiment"],
+            planner=spec["planner"],
+            log=self.shard_dir / f"{spec['name']}.log",
+            ok=ok,
+            reused=status == "reused",
+            returncode=o.get("returncode"),
+            message=message,
+            errors=[
+                {**e, "run": spec["first_run"] + e.get("run", 0)} for e in side.get("errors", [])
+            ],
+            block=spec["block"],
+            first_run=spec["first_run"],
+            runs=spec["runs"],
+            status=status,
+            signal=o.get("signal"),
+            stderr=o.get("stderr", ""),
+            attempts=attempts or side.get("attempts", 0),
+            provenance=o.get("provenance") or side.get("provenance") or {},
+        )
+
+    def _execute(self, todo, results, parsed, show_progress) -> int:
+        from distributed import Event, KilledWorker, as_completed
+        from distributed.client import FutureCancelledError
+        from tqdm import tqdm
+
+        client = self.engine.client
+        token = uuid.uuid4().hex[:10]
+        topic, stop = f"uavbench-progress-{token}", f"uavbench-stop-{token}"
+        bar = tqdm(
+            total=sum(s["runs"] for s in todo),
+            desc="benchmark runs",
+            unit="run",
+            disable=not show_progress or None,
+            file=sys.stderr,
+            dynamic_ncols=True,
+        )
+        progress = _Progress(bar)
+        client.subscribe_topic(topic, progress.event)
+        pending: dict[str, tuple[dict, int]] = {}
+
+        def submit(spec, attempt):
+            fut = client.submit(
+                run_block,
+                spec,
+                attempt,
+                topic,
+                stop,
+                key=f"uavbench-{token}-{spec['name']}-{attempt}",
+                pure=False,
+            )
+            pending[fut.key] = (spec, attempt)
+            return fut
+
+        runs_done = 0
+        try:
+            with _signals_interrupt():
+                futures = as_completed([submit(s, 1) for s in todo])
+                for fut in futures:
+                    spec, attempt = pending.pop(fut.key)
+                    try:
+                        outcome = fut.result()
+                    except KilledWorker:
+                        outcome = {
+                            "status": "worker-lost",
+                            "message": "its Dask worker died under it on every try",
+                        }
+                    except FutureCancelledError:
+                        outcome = {"status": "cancelled", "message": "cancelled by the scheduler"}
+                    except Exception as exc:
+                        outcome = {"status": "error", "message": f"{type(exc).__name__}: {exc}"}
+                    if outcome["status"] == "ok":
+                        try:
+                            log, side = check_block(spec, outcome["log"], outcome["side"])
+                        except LogError as exc:
+                            outcome = {**outcome, "status": "damaged", "message": str(exc)}
+                    if outcome["status"] == "ok":
+                        side = {**side, "provenance": outcome["provenance"], "attempts": attempt}
+                        write_block(self.shard_dir, spec, outcome["log"], side)
+                        parsed[spec["name"]] = (log, side)
+                        results[spec["name"]] = self._result(
+                            spec, "complete", side=side, outcome=outcome, attempts=attempt
+                        )
+                        runs_done += spec["runs"]
+                        progress.done(spec["name"], spec["runs"])
+                        continue
+                    message = _describe(outcome)
+                    if outcome["status"] in RETRYABLE and attempt < MAX_ATTEMPTS:
+                        self.notify(f"block {spec['name']}: {message}; trying it once more")
+                        progress.retry(spec["name"], attempt + 1)
+                        futures.add(submit(spec, attempt + 1))
+                        continue
+                    progress.failed(spec["name"])
+                    results[spec["name"]] = self._result(
+                        spec,
+                        outcome["status"],
+                        outcome=outcome,
+                        message=message + (f" (after {attempt} tries)" if attempt > 1 else ""),
+                        attempts=attempt,
+                    )
+        except KeyboardInterrupt:
+            # stop remote subprocesses, drop what is queued, then end the local cluster
+            with contextlib.suppress(Exception):
+                Event(stop, client=client).set()
+            with contextlib.suppress(Exception):
+                client.cancel([f for f in list(client.futures.values())], force=True)
+            bar.close()
+            self.engine.close()
+            raise
+        finally:
+            with contextlib.suppress(Exception):
+                client.unsubscribe_topic(topic)
+            bar.close()
+        return runs_done
+
+    # -- writing
+
+    def _finalize(self, results, parsed, runs_done, t0, interrupted) -> SweepResult:
+        logs_dir = self.out / "logs"
+        exp_logs, complete = [], []
+        for experiment in self.experiments:
+            specs = [s for s in self.specs if s["experiment"] == experiment]
+            groups = [
+                [parsed[s["name"]][0] for s in specs if s["planner"] == p and s["name"] in parsed]
+                for p in self.cfg.planners
+            ]
+            log = logs_dir / f"{_safe(experiment)}.log"
+            if any(groups):  # a failed block loses only its runs; the rest is kept
+                merge_experiment(groups, log)
+                exp_logs.append(log)
+            else:
+                log.unlink(missing_ok=True)
+            if all(s["name"] in parsed for s in specs):
+                complete.append(experiment)
+        for p in logs_dir.glob("*.log"):  # experiments of an earlier, other sweep here
+            if p not in exp_logs:
+                p.unlink()
+        db = self.out / "benchmark.db"
+        if exp_logs:
+            _build(exp_logs, db)
+        else:
+            db.unlink(missing_ok=True)
+        shards = [results[s["name"]] for s in self.specs]
+        used = [r for r in shards if r.ok]
+        hosts = sorted({r.provenance.get("host", "?") for r in used})
+        models = sorted({r.provenance.get("cpu_model", "?") for r in used})
+        self._write_config(shards, db if exp_logs else None, hosts, models, interrupted)
+        return SweepResult(
+            out=self.out,
+            db=db if exp_logs else None,
+            experiments=self.experiments,
+            complete=complete,
+            shards=shards,
+            wall_time_s=time.perf_counter() - t0,
+            runs_done=runs_done,
+            interrupted=interrupted,
+            hosts=hosts,
+            cpu_models=models,
+        )
+
+    def _write_config(self, shards, db, hosts, models, interrupted) -> None:
+        blocks = []
+        for spec, r in zip(self.specs, shards, strict=True):
+            entry = {
+                "experiment": spec["experiment"],
+                "planner": spec["planner"],
+                "block": spec["block"],
+                "first_run": spec["first_run"],
+                "runs": spec["runs"],
+                "ompl_seed": spec["ompl_seed"],
+                "spec_hash": spec["spec_hash"],
+                "log": str(r.log.relative_to(self.out)),
+                "status": r.status,
+                "in_database": r.ok,
+                "attempts": r.attempts,
+                "provenance": r.provenance,
+            }
+            if not r.ok:
+                entry.update(message=r.message, signal=r.signal, stderr=r.stderr)
+            blocks.append(entry)
+        data = {
+            "bench": self.cfg.to_json(),
+            "engine": self.engine.description,
+            "database": {
+                "path": db.name if db else None,
+                "runs": sum(r.runs for r in shards if r.ok),
+                "blocks": sum(r.ok for r in shards),
+                "complete": not any(not r.ok for r in shards),
+                "interrupted": interrupted,
+            },
+            "hosts": hosts,
+            "cpu_models": models,
+            "blocks": blocks,
+            "versions": _package_versions(),
+            "git": _git_commit(),
+            "cpu": cpu_info(),
+            "command": self.argv,
+            "rerun": f"uavbench bench --config {self.out / 'config.json'} --out {self.out}",
+            "written_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        }
+        write_atomic(self.out / "config.json", (json.dumps(data, indent=1) + "\n").encode())
+
+
+def _describe(outcome: dict[str, Any]) -> str:
+    """One line: what happened to a block."""
+    status = outcome["status"]
+    if status == "crashed":
+        sig = outcome.get("signal")
+        what = (
+            f"its process was killed by {signal.Signals(sig).name}"
+            if sig and sig in signal.Signals._value2member_map_
+            else f"its process exited with code {outcome.get('returncode')}"
+        )
+    elif status == "timeout":
+        what = "its process timed out"
+    elif status == "no-output":
+        what = "its process wrote no log"
+    else:
+        what = outcome.get("message") or status
+    tail = (outcome.get("stderr") or "").strip().splitlines()
+    return f"{status}: {what}" + (f": {tail[-1]}" if tail and status != "damaged" else "")
+
+
+def _stderr_notify(msg: str) -> None:
+    print(f"uavbench: {msg}", file=sys.stderr, flush=True)
+
+
+@contextlib.contextmanager
+def open_sweep(
+    cfg: BenchConfig,
+    *,
+    worlds: list[tuple[str, CylinderWorld, WorldSpec]] | None = None,
+    argv: list[str] | None = None,
+    wait: bool = False,
+    notify: Callable[[str], None] | None = None,
+) -> Iterator[Sweep]:
+    """Plan the sweep, reach its cluster and lock its output folder, in that order.
+
+    Everything that can fail here fails before anything is written to ``cfg.out``:
+    ``ConfigError`` (bad worlds or planners), ``EngineError`` (scheduler unreachable),
+    ``OutputLocked`` (another writer holds the folder; ``wait=True`` waits instead) and
+    ``OSError`` (the folder cannot be created) are all ``ValueError``/``OSError``.
+    """
+    worlds = worlds if worlds is not None else validate_sweep(cfg)
+    notify = notify or _stderr_notify
+    if not wait:
+        check_unlocked(cfg.out)  # fail before starting a cluster
+    engine = open_engine(cfg)
+    try:
+        with output_lock(cfg.out, wait=wait, command=argv, on_wait=notify):
+            yield Sweep(cfg, worlds, engine, list(argv or []), notify)
+    finally:
+        engine.close()
 
 
 def run_sweep(
@@ -369,91 +686,13 @@ def run_sweep(
     worlds: list[tuple[str, CylinderWorld, WorldSpec]] | None = None,
     argv: list[str] | None = None,
     show_progress: bool = True,
+    wait: bool = False,
+    notify: Callable[[str], None] | None = None,
 ) -> SweepResult:
-    """Run (or resume) the sweep of ``cfg``; returns what completed and what failed."""
-    from tqdm import tqdm
+    """Run (or resume) the sweep of ``cfg``; returns what completed and what failed.
 
-    t_start = time.perf_counter()
-    worlds = worlds if worlds is not None else validate_sweep(cfg)
-    out = Path(cfg.out)
-    shard_dir = out / "logs" / "shards"
-    shard_dir.mkdir(parents=True, exist_ok=True)
-    specs: list[dict[str, Any]] = []
-    by_exp: dict[str, list[int]] = {}
-    for experiment, world, spec in worlds:
-        for planner in cfg.planners:
-            log = shard_dir / f"{_safe(experiment)}__{_safe(planner)}.log"
-            by_exp.setdefault(experiment, []).append(len(specs))
-            specs.append(_shard_spec(cfg, experiment, world, spec, planner, log))
-    _write_config(out, cfg, specs, argv or [])
-    todo_idx = [i for i, s in enumerate(specs) if not _shard_complete(s)]
-    results: dict[int, ShardResult] = {}
-    for i, s in enumerate(specs):
-        if i not in todo_idx:
-            side = json.loads(Path(s["log"]).with_suffix(".json").read_text())
-            results[i] = ShardResult(
-                s["experiment"],
-                s["planner"],
-                Path(s["log"]),
-                True,
-                reused=True,
-                errors=side.get("errors", []),
-            )
-    total_runs = len(todo_idx) * cfg.runs
-    bar = tqdm(
-        total=total_runs,
-        desc="benchmark runs",
-        unit="run",
-        disable=not show_progress or total_runs == 0 or None,
-        file=sys.stderr,
-        dynamic_ncols=True,
-    )
-    todo = [specs[i] for i in todo_idx]
-    finished = _run_shards(todo, cfg.workers, bar, shard_dir) if todo else {}
-    bar.close()
-    runs_done = 0
-    for k, i in enumerate(todo_idx):
-        rc, tail = finished.get(k, (-1, "not run"))
-        s = specs[i]
-        ok = rc == 0 and _shard_complete(s)
-        errors = []
-        if ok:
-            side = json.loads(Path(s["log"]).with_suffix(".json").read_text())
-            errors = side.get("errors", [])
-            runs_done += int(side.get("runs", 0))
-        msg = "" if ok else (f"worker exited with code {rc}" + (f": {tail}" if tail else ""))
-        results[i] = ShardResult(
-            s["experiment"],
-            s["planner"],
-            Path(s["log"]),
-            ok,
-            returncode=rc,
-            message=msg,
-            errors=errors,
-        )
-    complete = []
-    exp_logs = []
-    for experiment, idx in by_exp.items():
-        log = out / "logs" / f"{_safe(experiment)}.log"
-        done = [Path(specs[i]["log"]) for i in idx if results[i].ok]
-        if done:  # a dead shard loses only its planner; the rest of the world is kept
-            merge_logs(done, log)
-            exp_logs.append(log)
-        else:
-            log.unlink(missing_ok=True)
-        if len(done) == len(idx):
-            complete.append(experiment)
-    db = out / "benchmark.db"
-    if exp_logs:
-        build_database(exp_logs, db)
-    else:
-        db.unlink(missing_ok=True)
-    return SweepResult(
-        out=out,
-        db=db if exp_logs else None,
-        experiments=list(by_exp),
-        complete=complete,
-        shards=[results[i] for i in range(len(specs))],
-        wall_time_s=time.perf_counter() - t_start,
-        runs_done=runs_done,
-    )
+    See :func:`open_sweep` for what is raised before any work and :meth:`Sweep.run` for
+    what is raised after.
+    """
+    with open_sweep(cfg, worlds=worlds, argv=argv, wait=wait, notify=notify) as sweep:
+        return sweep.run(show_progress=show_progress)

@@ -12,7 +12,6 @@ middle one for an even count).
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -98,11 +97,7 @@ def median_run(runs: pd.DataFrame, planner: str) -> tuple[int, pd.Series]:
 
 
 def run_path(bench_out: str | Path, experiment: str, planner: str, index: int) -> list[list[float]]:
-    """The final path of run ``index`` of ``planner`` on ``experiment`` (from its shard)."""
-    from .runner import _safe
+    """The final path of run ``index`` of ``planner`` on ``experiment`` (from its block)."""
+    from .blocks import stored_path
 
-    side = Path(bench_out) / "logs" / "shards" / f"{_safe(experiment)}__{_safe(planner)}.json"
-    paths = json.loads(side.read_text()).get("paths") or []
-    if index >= len(paths) or paths[index] is None:
-        raise ValueError(f"no stored path for run {index} of {planner} on {experiment}")
-    return paths[index]
+    return stored_path(bench_out, experiment, planner, index)

@@ -1,15 +1,18 @@
-"""One benchmark shard (one world x one planner x N runs) in its own process.
+"""One run block (one world x one planner x N runs) in its own process.
 
-``python -m uavbench.benchmark.worker SHARD.json`` builds the OMPL problem, runs OMPL's
+``python -m uavbench.benchmark.worker SPEC.json`` builds the OMPL problem, runs OMPL's
 ``ompl.tools.Benchmark`` with the planner wrapped in
 :class:`~uavbench.benchmark.instrument.InstrumentedPlanner`, injects our metrics and
-progress rows into the recorded experiment data (the route OMPL_NOTES verifies: post-run
-callbacks only see copies), and saves the OMPL log atomically, with a side file
-``<log>.json`` holding the spec hash (for resume), per-run errors and every run's final
-path (exact solutions only). A fresh process per shard means OMPL's RNG can be seeded
-per shard (it takes one seed per process) and a segfault loses only this shard.
+progress rows into the recorded experiment data (post-run callbacks only see copies;
+docs/harness.md), and saves the OMPL log atomically, with a side file ``<log>.json``
+holding the spec hash (for resume), per-run errors and every run's final path (exact
+solutions only). A fresh process per block means OMPL's RNG can be seeded per block (it
+takes one seed per process) and a segfault loses only this block.
 
-Progress is reported to the parent on stdout as lines ``@@run <j>`` after each run.
+The spec is the plain dict of :func:`uavbench.benchmark.blocks.block_spec`, plus ``log``
+(where to write) and ``parent_pid``: the process exits by itself if that parent dies (a
+Dask worker killed under it), instead of running on as an orphan. Progress is reported to
+the parent on stdout as lines ``@@run <j>`` after each run.
 """
 
 from __future__ import annotations
@@ -18,7 +21,10 @@ import gc
 import json
 import math
 import os
+import signal
 import sys
+import threading
+import time
 from pathlib import Path
 from typing import Any
 
@@ -87,7 +93,7 @@ def _progress_rows(rec: RunRecord, interval: float, horizon: float) -> list[dict
 
 
 def run_shard(spec: dict[str, Any]) -> None:
-    """Run the shard described by ``spec`` (see ``runner._shard_spec``) and save its log."""
+    """Run the block described by ``spec`` (see ``blocks.block_spec``) and save its log."""
     from ompl import tools as ot
 
     from ..planners import registry
@@ -210,6 +216,21 @@ def run_shard(spec: dict[str, Any]) -> None:
     problem.close()
 
 
+#: how often the orphan watchdog looks at the parent, s
+_WATCH_S = 0.5
+
+
+def _watch_parent(pid: int) -> None:
+    """Exit at once when the parent process is gone (we were re-parented)."""
+
+    def watch() -> None:
+        while os.getppid() == pid:
+            time.sleep(_WATCH_S)
+        os._exit(3)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     # user planners (module.path:ClassName) import from the working directory, as in the
@@ -217,6 +238,10 @@ def main(argv: list[str] | None = None) -> int:
     if os.getcwd() not in sys.path:
         sys.path.append(os.getcwd())
     spec = json.loads(Path(argv[0]).read_text())
+    if spec.get("parent_pid"):
+        _watch_parent(int(spec["parent_pid"]))
+    # Ctrl-C reaches the whole terminal group; the parent decides, this process just ends
+    signal.signal(signal.SIGINT, lambda *_: os._exit(130))
     run_shard(spec)
     gc.collect()  # OMPL objects die before interpreter exit: no nanobind leak warnings
     return 0

@@ -94,7 +94,14 @@ def test_sweep_writes_logs_db_config(sweep):
     cfg = json.loads((out / "config.json").read_text())
     assert cfg["bench"]["runs"] == 3 and cfg["versions"]["ompl"] == "2.0.1"
     assert cfg["cpu"]["logical_cores"] >= 1
-    assert len({s["ompl_seed"] for s in cfg["shards"]}) == 6  # one seed per shard
+    assert len({b["ompl_seed"] for b in cfg["blocks"]}) == 6  # one seed per block
+    assert cfg["database"] == {
+        "path": "benchmark.db",
+        "runs": 18,
+        "blocks": 6,
+        "complete": True,
+        "interrupted": False,
+    }
     assert not list(out.glob("*.console")) and not list(Path.cwd().glob("ompl_*.console"))
 
 
@@ -183,6 +190,9 @@ def test_crashing_run_and_killed_worker_leave_the_rest(tmp_path, plugin_path):
     failed = res.failed_shards
     assert [s.planner for s in failed] == ["harness_plugins:KillsItsWorker"]
     assert failed[0].returncode != 0 and res.complete == []
+    # a killed process is recorded with its signal, after one retry
+    assert failed[0].status == "crashed" and failed[0].signal == 9 and failed[0].attempts == 2
+    assert "SIGKILL" in failed[0].message
     runs, _, _ = _db(res.db)
     by = runs.groupby("planner")
     assert by.size().to_dict() == {

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 
 from ..errors import InputError, input_phase
@@ -41,8 +42,25 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--planners", type=_csv, help="comma-separated registry names")
     p.add_argument("--runs", type=positive_int, help="runs per planner and world")
     p.add_argument("--time", type=positive_float, help="time limit per run, seconds")
-    p.add_argument("--workers", type=positive_int, help="worker processes")
+    g = p.add_argument_group("where the runs go (default: a local Dask cluster)")
+    g.add_argument("--workers", type=positive_int, help="local Dask worker processes")
+    g.add_argument(
+        "--scheduler", metavar="tcp://HOST:PORT", help="an existing Dask scheduler's address"
+    )
+    g.add_argument(
+        "--scheduler-file", metavar="FILE", help="an existing Dask scheduler's JSON file"
+    )
+    p.add_argument(
+        "--runs-per-shard",
+        type=positive_int,
+        help="runs per block (one task, one process, one seed; default 10)",
+    )
     p.add_argument("--out", help="output folder (rerun with the same folder to resume)")
+    p.add_argument(
+        "--wait",
+        action="store_true",
+        help="if another process is writing --out, wait for it instead of exiting",
+    )
     p.add_argument("--seed", type=nonneg_int, help="base seed for every shard's RNG")
     p.add_argument(
         "--param",
@@ -72,6 +90,9 @@ def config_from_args(args: argparse.Namespace):
         runs=args.runs,
         time=args.time,
         workers=args.workers,
+        scheduler=args.scheduler,
+        scheduler_file=args.scheduler_file,
+        runs_per_shard=args.runs_per_shard,
         out=args.out,
         seed=args.seed,
     )
@@ -88,22 +109,32 @@ def config_from_args(args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..benchmark.runner import run_sweep, validate_sweep
+    from ..benchmark.runner import SweepError, open_sweep, validate_sweep
+
+    def notify(msg: str) -> None:
+        print(f"uavbench bench: {msg}", file=sys.stderr, flush=True)
 
     with input_phase():
         cfg = config_from_args(args)
         worlds = validate_sweep(cfg)
-    res = run_sweep(cfg, worlds=worlds, argv=sys.argv)
+    with contextlib.ExitStack() as stack:
+        with input_phase():  # unreachable scheduler, locked or unwritable --out: exit 2
+            sweep = stack.enter_context(
+                open_sweep(cfg, worlds=worlds, argv=sys.argv, wait=args.wait, notify=notify)
+            )
+        try:
+            res = sweep.run()
+        except SweepError as exc:
+            notify(str(exc))
+            return 1
     for s in res.failed_shards:
-        print(
-            f"uavbench bench: shard {s.experiment} / {s.planner} failed: {s.message}",
-            file=sys.stderr,
-        )
+        notify(f"block {s.label} failed: {s.message}")
     crashed = sum(len(s.errors) for s in res.shards)
     print(
         f"{res.runs_done} runs in {res.wall_time_s:.1f} s; "
         f"{len(res.complete)}/{len(res.experiments)} experiments complete"
         + (f"; {crashed} runs crashed (recorded)" if crashed else "")
+        + (f"; {len(res.hosts)} hosts" if len(res.hosts) > 1 else "")
         + (f"; database {res.db}" if res.db else "")
     )
     if res.db is not None and not args.no_report:
