@@ -67,11 +67,11 @@ def _locked_message(out, holder: dict | None) -> str:
     return f"--out {out}: in use by {_describe(holder)}; wait with --wait or choose another folder"
 
 
-def check_unlocked(out: str | os.PathLike) -> None:
+def check_unlocked(out: str | os.PathLike, *, wait: bool = False, on_wait=None) -> None:
     """Raise :class:`OutputLocked` now if another process holds ``out`` (writes nothing).
 
-    A cheap early check, so a second writer fails before it starts a cluster; the lock
-    itself is taken by :func:`output_lock`.
+    A cheap early check, so a second writer fails (or waits, with ``wait=True``) before it
+    starts a cluster; the lock itself is taken by :func:`output_lock`.
     """
     path = Path(out).resolve()
     with _held_guard:
@@ -83,11 +83,14 @@ def check_unlocked(out: str | os.PathLike) -> None:
         return  # no lock file (or unreadable: output_lock will say so)
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        fcntl.flock(fd, fcntl.LOCK_UN)
     except BlockingIOError:
-        raise OutputLocked(_locked_message(out, lock_holder(path))) from None
+        if not wait:
+            raise OutputLocked(_locked_message(out, lock_holder(path))) from None
+        if on_wait is not None:
+            on_wait(f"waiting for {out}: in use by {_describe(lock_holder(path))}")
+        fcntl.flock(fd, fcntl.LOCK_EX)
     finally:
-        os.close(fd)
+        os.close(fd)  # releases the probe's lock
 
 
 @contextmanager

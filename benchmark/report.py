@@ -585,11 +585,26 @@ def _methods(config: dict[str, Any] | None, runs: pd.DataFrame) -> str:
             + ("workers did not share cores" if workers <= usable else "workers shared cores")
             + " (other load on the machine is not controlled)"
         )
+        engine = (config.get("engine") or {}).get("engine", "local")
+        if engine != "local":
+            shared = f"on a Dask cluster ({engine} {config['engine'].get('address', '')})"
+        hosts, models = config.get("hosts") or [], config.get("cpu_models") or []
+        if hosts:
+            shared += (
+                f"; the runs ran on {len(hosts)} host{'s' if len(hosts) > 1 else ''} with "
+                f"{len(models)} CPU model{'s' if len(models) > 1 else ''} "
+                f"({'; '.join(models)})"
+                + (
+                    ": wall times from different CPUs are not comparable (checks and samples are)"
+                    if len(models) > 1 or len(hosts) > 1
+                    else ""
+                )
+            )
         git = config.get("git") or {}
         parts.append(
             f"Each planner ran {b.get('runs')} times per world with a {b.get('time')} s limit "
             f"inside OMPL's own `ompl.tools.Benchmark` (ompl {ver.get('ompl', '?')}), one "
-            f"worker process per (world, planner) shard; {shared}. "
+            f"fresh worker process per block of runs of one planner on one world; {shared}. "
             f"CPU: {cpu.get('model', 'unknown')}; Python {cpu.get('python', '?')}; "
             f"uavbench {ver.get('uavbench', '?')}"
             + (
@@ -599,7 +614,7 @@ def _methods(config: dict[str, Any] | None, runs: pd.DataFrame) -> str:
             )
             + f". Collision checker: {b.get('checker', 'exact')} (exact analytic segment checks); "
             f"goal tolerance {b.get('goal_tolerance')} m; OMPL path simplification "
-            f"{'on' if b.get('simplify') else 'off'}. Base seed {b.get('seed')}; each shard's "
+            f"{'on' if b.get('simplify') else 'off'}. Base seed {b.get('seed')}; each block's "
             "OMPL seed is derived from it and recorded in config.json, and "
             f"`{config.get('rerun', 'uavbench bench --config config.json')}` reruns the sweep."
         )

@@ -76,6 +76,7 @@ __all__ = [
     "build_database",
     "cpu_info",
     "open_sweep",
+    "plan_sweep",
     "run_sweep",
     "validate_sweep",
 ]
@@ -351,6 +352,23 @@ def _signals_interrupt() -> Iterator[None]:
             signal.signal(s, h)
 
 
+def plan_sweep(
+    cfg: BenchConfig, worlds: list[tuple[str, CylinderWorld, WorldSpec]]
+) -> list[dict[str, Any]]:
+    """Every block spec of the sweep, in the fixed order of the merged logs.
+
+    Worlds as given, then planners as configured, then blocks in run order.
+    """
+    specs = []
+    for experiment, world, wspec in worlds:
+        wd, ws = world_to_dict(world), wspec.to_json()
+        params = _experiment_parameters(world, wspec)
+        for planner in cfg.planners:
+            for k, (first, n) in enumerate(plan_blocks(cfg.runs, cfg.runs_per_shard)):
+                specs.append(block_spec(cfg, experiment, wd, ws, planner, k, first, n, params))
+    return specs
+
+
 class Sweep:
     """A planned sweep with its engine and the output folder's lock (see :func:`open_sweep`)."""
 
@@ -365,17 +383,7 @@ class Sweep:
         self.cfg, self.engine, self.argv, self.notify = cfg, engine, argv, notify
         self.out = Path(cfg.out)
         self.shard_dir = self.out / "logs" / "shards"
-        self.specs: list[dict[str, Any]] = []
-        for experiment, world, wspec in worlds:
-            wdict = world_to_dict(world)
-            params = _experiment_parameters(world, wspec)
-            for planner in cfg.planners:
-                for k, (first, n) in enumerate(plan_blocks(cfg.runs, cfg.runs_per_shard)):
-                    self.specs.append(
-                        block_spec(
-                            cfg, experiment, wdict, wspec.to_json(), planner, k, first, n, params
-                        )
-                    )
+        self.specs = plan_sweep(cfg, worlds)
         self.experiments = list(dict.fromkeys(e for e, _, _ in worlds))
 
     # -- running
@@ -447,8 +455,7 @@ class Sweep:
         )
 
     def _execute(self, todo, results, parsed, show_progress) -> int:
-        from distributed import Event, KilledWorker, as_completed
-        from distributed.client import FutureCancelledError
+        from distributed import Event, as_completed
         from tqdm import tqdm
 
         client = self.engine.client
@@ -464,7 +471,7 @@ class Sweep:
         )
         progress = _Progress(bar)
         client.subscribe_topic(topic, progress.event)
-        pending: dict[str, tuple[dict, int]] = {}
+        pending: dict[str, tuple[dict, int, Any]] = {}  # key -> (spec, attempt, future)
 
         def submit(spec, attempt):
             fut = client.submit(
@@ -476,61 +483,46 @@ class Sweep:
                 key=f"uavbench-{token}-{spec['name']}-{attempt}",
                 pure=False,
             )
-            pending[fut.key] = (spec, attempt)
+            pending[fut.key] = (spec, attempt, fut)
             return fut
 
         runs_done = 0
         try:
-            with _signals_interrupt():
-                futures = as_completed([submit(s, 1) for s in todo])
-                for fut in futures:
-                    spec, attempt = pending.pop(fut.key)
-                    try:
-                        outcome = fut.result()
-                    except KilledWorker:
-                        outcome = {
-                            "status": "worker-lost",
-                            "message": "its Dask worker died under it on every try",
-                        }
-                    except FutureCancelledError:
-                        outcome = {"status": "cancelled", "message": "cancelled by the scheduler"}
-                    except Exception as exc:
-                        outcome = {"status": "error", "message": f"{type(exc).__name__}: {exc}"}
-                    if outcome["status"] == "ok":
-                        try:
-                            log, side = check_block(spec, outcome["log"], outcome["side"])
-                        except LogError as exc:
-                            outcome = {**outcome, "status": "damaged", "message": str(exc)}
-                    if outcome["status"] == "ok":
-                        side = {**side, "provenance": outcome["provenance"], "attempts": attempt}
-                        write_block(self.shard_dir, spec, outcome["log"], side)
-                        parsed[spec["name"]] = (log, side)
-                        results[spec["name"]] = self._result(
-                            spec, "complete", side=side, outcome=outcome, attempts=attempt
-                        )
-                        runs_done += spec["runs"]
-                        progress.done(spec["name"], spec["runs"])
-                        continue
-                    message = _describe(outcome)
-                    if outcome["status"] in RETRYABLE and attempt < MAX_ATTEMPTS:
-                        self.notify(f"block {spec['name']}: {message}; trying it once more")
-                        progress.retry(spec["name"], attempt + 1)
-                        futures.add(submit(spec, attempt + 1))
-                        continue
-                    progress.failed(spec["name"])
+            futures = as_completed([submit(s, 1) for s in todo])
+            for fut in futures:
+                spec, attempt, _ = pending.pop(fut.key)
+                outcome, checked = _outcome(fut, spec)
+                if checked is not None:
+                    log, side = checked
+                    side = {**side, "provenance": outcome["provenance"], "attempts": attempt}
+                    write_block(self.shard_dir, spec, outcome["log"], side)
+                    parsed[spec["name"]] = (log, side)
                     results[spec["name"]] = self._result(
-                        spec,
-                        outcome["status"],
-                        outcome=outcome,
-                        message=message + (f" (after {attempt} tries)" if attempt > 1 else ""),
-                        attempts=attempt,
+                        spec, "complete", side=side, outcome=outcome, attempts=attempt
                     )
+                    runs_done += spec["runs"]
+                    progress.done(spec["name"], spec["runs"])
+                    continue
+                message = _describe(outcome)
+                if outcome["status"] in RETRYABLE and attempt < MAX_ATTEMPTS:
+                    self.notify(f"block {spec['name']}: {message}; trying it once more")
+                    progress.retry(spec["name"], attempt + 1)
+                    futures.add(submit(spec, attempt + 1))
+                    continue
+                progress.failed(spec["name"])
+                results[spec["name"]] = self._result(
+                    spec,
+                    outcome["status"],
+                    outcome=outcome,
+                    message=message + (f" (after {attempt} tries)" if attempt > 1 else ""),
+                    attempts=attempt,
+                )
         except KeyboardInterrupt:
             # stop remote subprocesses, drop what is queued, then end the local cluster
             with contextlib.suppress(Exception):
                 Event(stop, client=client).set()
             with contextlib.suppress(Exception):
-                client.cancel([f for f in list(client.futures.values())], force=True)
+                client.cancel([f for _, _, f in pending.values()], force=True)
             bar.close()
             self.engine.close()
             raise
@@ -628,6 +620,30 @@ class Sweep:
         write_atomic(self.out / "config.json", (json.dumps(data, indent=1) + "\n").encode())
 
 
+def _outcome(fut, spec: dict[str, Any]) -> tuple[dict[str, Any], tuple[OmplLog, dict] | None]:
+    """A finished future as an outcome dict, and the checked log and side data if ok."""
+    from distributed import KilledWorker
+    from distributed.client import FutureCancelledError
+
+    try:
+        outcome = fut.result()
+    except KilledWorker:
+        return {
+            "status": "worker-lost",
+            "message": "its Dask worker died under it on every try",
+        }, None
+    except FutureCancelledError:
+        return {"status": "cancelled", "message": "cancelled by the scheduler"}, None
+    except Exception as exc:  # the task itself failed on the worker (e.g. no scratch space)
+        return {"status": "error", "message": f"{type(exc).__name__}: {exc}"}, None
+    if outcome["status"] != "ok":
+        return outcome, None
+    try:
+        return outcome, check_block(spec, outcome["log"], outcome["side"])
+    except LogError as exc:
+        return {**outcome, "status": "damaged", "message": str(exc)}, None
+
+
 def _describe(outcome: dict[str, Any]) -> str:
     """One line: what happened to a block."""
     status = outcome["status"]
@@ -670,14 +686,14 @@ def open_sweep(
     """
     worlds = worlds if worlds is not None else validate_sweep(cfg)
     notify = notify or _stderr_notify
-    if not wait:
-        check_unlocked(cfg.out)  # fail before starting a cluster
-    engine = open_engine(cfg)
-    try:
-        with output_lock(cfg.out, wait=wait, command=argv, on_wait=notify):
-            yield Sweep(cfg, worlds, engine, list(argv or []), notify)
-    finally:
-        engine.close()
+    check_unlocked(cfg.out, wait=wait, on_wait=notify)  # fail or wait before starting a cluster
+    with _signals_interrupt():  # from here on a SIGTERM ends the cluster too
+        engine = open_engine(cfg)
+        try:
+            with output_lock(cfg.out, wait=wait, command=argv, on_wait=notify):  # held to the end
+                yield Sweep(cfg, worlds, engine, list(argv or []), notify)
+        finally:
+            engine.close()
 
 
 def run_sweep(
