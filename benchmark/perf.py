@@ -9,6 +9,13 @@
 - **Instrumentation cost**: the timing wrapper evaluates one Python termination check per
   planner iteration; measured as segment checks per second of solve time of RRT*
   (anytime: it uses its whole budget) wrapped versus bare.
+- **Dispatch overhead**: the same blocks run by the same task function through a local
+  Dask cluster and through a plain pool of threads in this process (what the harness did
+  before Dask: one subprocess per block, started from the parent), one worker each so the
+  difference per block is exact; plus the cluster's start and close, paid once per sweep.
+- **Stress**: many one-run blocks on an oversubscribed local cluster; every run must be in
+  the database exactly once (runs of one first-solution planner differ by seed, so a
+  duplicated block shows as a repeated result, a lost one as a missing row).
 """
 
 from __future__ import annotations
@@ -21,7 +28,13 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-__all__ = ["measure_instrumentation", "measure_overhead", "measure_scaling"]
+__all__ = [
+    "measure_dispatch",
+    "measure_instrumentation",
+    "measure_overhead",
+    "measure_scaling",
+    "measure_stress",
+]
 
 
 def _solve_times(db: Path) -> list[float]:
@@ -58,8 +71,9 @@ def measure_scaling(cfg, workers=(1, 2)) -> list[dict[str, Any]]:
 def measure_overhead(world, planner: str, runs: int, time_s: float) -> dict[str, float]:
     """Per-run overhead of the harness and of a bare SimpleSetup.solve loop.
 
-    The harness is run twice, with ``runs`` and ``2 * runs`` runs, so its fixed cost
-    (worker process start, imports, problem construction, log merge, database) and its
+    The harness is run twice, with ``runs`` and ``2 * runs`` runs in one block, so its
+    fixed cost (local cluster start, worker process start, imports, problem construction,
+    log merge, database) and its
     marginal cost per run (OMPL's result extraction, our verification and bookkeeping)
     are separated: marginal = (overhead(2N) - overhead(N)) / N.
     """
@@ -97,6 +111,7 @@ def measure_overhead(world, planner: str, runs: int, time_s: float) -> dict[str,
             cfg = BenchConfig(
                 planners=(planner,),
                 runs=n,
+                runs_per_shard=n,  # one block: its fixed cost is paid once
                 time=time_s,
                 workers=1,
                 out=str(Path(tmp) / f"o{n}"),
@@ -187,4 +202,95 @@ def measure_instrumentation(world, time_s: float = 0.5, calls: int = 200_000) ->
         "extra_us_per_iteration": extra,
         "rrtstar_iterations_per_s": iters_per_s,
         "rrtstar_slowdown": extra * 1e-6 * iters_per_s,
+    }
+
+
+def _one_run_blocks(world, tmp: Path, n: int, workers: int, time_s: float = 1.0):
+    """A sweep of ``n`` one-run blocks of RRTConnect (milliseconds each) on ``world``."""
+    from .config import BenchConfig, WorldSpec
+    from .world import save_world
+
+    wfile = tmp / "w.json"
+    save_world(world, wfile)
+    return BenchConfig(
+        planners=("RRTConnect",),
+        runs=n,
+        runs_per_shard=1,
+        time=time_s,
+        workers=workers,
+        out=str(tmp / "out"),
+        worlds=(WorldSpec("file", str(wfile)),),
+    )
+
+
+def measure_dispatch(world, blocks: int = 20, rounds: int = 2) -> dict[str, float]:
+    """Extra wall time per block through Dask, against a thread pool running the same task.
+
+    Both run :func:`~uavbench.benchmark.engines.run_block` on one worker, so each block's
+    process start is paid in both and the difference is Dask's own cost (submission,
+    scheduling, serialising the spec and the result, progress events). Rounds alternate
+    and the best of each is kept (the machine's other load only ever adds).
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    from distributed import as_completed
+
+    from .engines import open_engine, run_block
+    from .runner import plan_sweep, validate_sweep
+
+    with tempfile.TemporaryDirectory() as tmp:
+        cfg = _one_run_blocks(world, Path(tmp), blocks, workers=1)
+        specs = plan_sweep(cfg, validate_sweep(cfg))
+        pool, dask, start, close = [], [], [], []
+        for _ in range(rounds):
+            t0 = time.perf_counter()
+            with ThreadPoolExecutor(1) as ex:
+                assert all(r["status"] == "ok" for r in ex.map(run_block, specs))
+            pool.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            engine = open_engine(cfg)
+            t1 = time.perf_counter()
+            futures = [
+                engine.client.submit(run_block, s, 1, "perf", None, pure=False) for s in specs
+            ]
+            assert all(f.result()["status"] == "ok" for f in as_completed(futures))
+            t2 = time.perf_counter()
+            engine.close()
+            dask.append(t2 - t1)
+            start.append(t1 - t0)
+            close.append(time.perf_counter() - t2)
+    return {
+        "blocks": blocks,
+        "pool_s_per_block": min(pool) / blocks,
+        "dask_s_per_block": min(dask) / blocks,
+        "extra_ms_per_block": 1e3 * (min(dask) - min(pool)) / blocks,
+        "cluster_start_s": min(start),
+        "cluster_close_s": min(close),
+    }
+
+
+def measure_stress(world, shards: int = 200, workers: int = 8) -> dict[str, Any]:
+    """``shards`` one-run blocks on ``workers`` local Dask workers (oversubscribed)."""
+    from .runner import run_sweep
+
+    key = ("first_solution_length", "state_checks", "segment_checks", "solution_length")
+    with tempfile.TemporaryDirectory() as tmp:
+        cfg = _one_run_blocks(world, Path(tmp), shards, workers=workers)
+        t0 = time.perf_counter()
+        res = run_sweep(cfg, show_progress=False)
+        wall = time.perf_counter() - t0
+        with sqlite3.connect(res.db) as conn:
+            rows = conn.execute(f"SELECT {', '.join(key)} FROM runs").fetchall()
+        logs = sorted((Path(cfg.out) / "logs" / "shards").glob("*.log"))
+    distinct = len(set(rows))
+    return {
+        "shards": shards,
+        "workers": workers,
+        "wall_s": wall,
+        "runs_in_database": len(rows),
+        "block_files": len(logs),
+        "failed_blocks": len(res.failed_shards),
+        "retried_blocks": sum(s.attempts > 1 for s in res.shards),
+        "lost": shards - distinct,
+        "duplicated": len(rows) - distinct,
     }

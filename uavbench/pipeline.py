@@ -151,7 +151,7 @@ def illustrate(world_file: Path, names, time_s: float, dest: Path) -> dict[str, 
         slug = "".join(c if c.isalnum() else "_" for c in name)
         cmd = [
             sys.executable,
-            "-P",  # see runner._run_shards: the installed package, not a checkout in cwd
+            "-P",  # see engines.run_block: the installed package, not a checkout in cwd
             "-m",
             "uavbench",
             "plan",

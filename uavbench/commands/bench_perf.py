@@ -8,7 +8,10 @@ import json
 from ..errors import input_phase
 from ._common import positive_float, positive_int
 
-HELP = "measure the harness: 1 vs 2 worker scaling, per-run overhead, instrumentation cost"
+HELP = (
+    "measure the harness: 1 vs 2 Dask worker scaling, Dask's dispatch cost per block, "
+    "per-run overhead, instrumentation cost"
+)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -25,7 +28,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..benchmark.config import load_config
-    from ..benchmark.perf import measure_instrumentation, measure_overhead, measure_scaling
+    from ..benchmark.perf import (
+        measure_dispatch,
+        measure_instrumentation,
+        measure_overhead,
+        measure_scaling,
+    )
     from ..benchmark.world import default_world
 
     with input_phase():
@@ -47,16 +55,24 @@ def run(args: argparse.Namespace) -> int:
     scaling = measure_scaling(cfg)
     for r in scaling:
         print(
-            f"  workers={r['workers']}: wall {r['wall_s']:.1f} s, "
+            f"  Dask workers={r['workers']}: wall {r['wall_s']:.1f} s, "
             f"{r['runs_per_min']:.0f} runs/min, speed-up {r['speedup']:.2f}x"
         )
+    d = measure_dispatch(world)
+    print(
+        f"dispatch: {d['extra_ms_per_block']:+.1f} ms per block through Dask vs a plain pool "
+        f"({1e3 * d['dask_s_per_block']:.0f} vs {1e3 * d['pool_s_per_block']:.0f} ms per "
+        f"one-run block, {d['blocks']} blocks, 1 worker); local cluster start "
+        f"{d['cluster_start_s']:.2f} s and close {d['cluster_close_s']:.2f} s once per sweep"
+    )
     overhead = []
     for planner in ("RRTConnect", "RRTstar"):
         o = measure_overhead(world, planner, runs=max(args.runs * 4, 10), time_s=args.time)
         overhead.append(o)
         print(
             f"overhead ({planner}): harness {o['harness_marginal_ms']:.1f} ms per run + "
-            f"{o['harness_fixed_s']:.2f} s per shard (process start, setup, logs, database);"
+            f"{o['harness_fixed_s']:.2f} s per sweep of one block (cluster and process start,"
+            " setup, logs, database);"
             f" bare SimpleSetup.solve loop {o['bare_overhead_ms']:.2f} ms per run"
         )
     inst = measure_instrumentation(world, time_s=args.time)
@@ -69,6 +85,13 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(
-                {"scaling": scaling, "overhead": overhead, "instrumentation": inst}, fh, indent=1
+                {
+                    "scaling": scaling,
+                    "dispatch": d,
+                    "overhead": overhead,
+                    "instrumentation": inst,
+                },
+                fh,
+                indent=1,
             )
     return 0
