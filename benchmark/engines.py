@@ -253,21 +253,37 @@ def _is_set(event) -> bool:
 
 
 class Engine:
-    """A ``distributed.Client`` and whatever was started for it; ``close()`` ends both."""
+    """A ``distributed.Client`` and whatever was started for it; ``close()`` ends both.
 
-    def __init__(self, client, description: dict[str, Any], cleanup=()):
-        self.client = client
-        self.description = description
+    ``start`` (for a local cluster) defers the start to the first use of ``client``: a
+    resumed sweep with nothing left to run never starts one.
+    """
+
+    def __init__(self, client=None, description=None, cleanup=(), start=None):
+        self._client = client
+        self._start = start
+        self.description = dict(description or {})
         self._cleanup = list(cleanup)
         self._closed = False
+
+    @property
+    def client(self):
+        if self._client is None:
+            if self._closed:
+                raise RuntimeError("the engine is closed")
+            self._client, more, cleanup = self._start()
+            self.description.update(more)
+            self._cleanup += cleanup
+        return self._client
 
     def close(self) -> None:
         if self._closed:
             return
         self._closed = True
         with _quiet_close():
-            with contextlib.suppress(Exception):
-                self.client.close(timeout=10)
+            if self._client is not None:
+                with contextlib.suppress(Exception):
+                    self._client.close(timeout=10)
             for fn in self._cleanup:
                 with contextlib.suppress(Exception):
                     fn()
@@ -288,27 +304,28 @@ def _quiet_close():
 
 
 def _local(cfg) -> Engine:
-    import dask
-    from distributed import Client, LocalCluster
+    def start():
+        import dask
+        from distributed import Client, LocalCluster
 
-    scratch = tempfile.mkdtemp(prefix="uavbench-dask-")
-    with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}):
-        cluster = LocalCluster(
-            n_workers=cfg.workers,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-            memory_limit=0,  # the work happens in subprocesses the nanny does not see
-            local_directory=scratch,
-            silence_logs=logging.CRITICAL if not os.environ.get("UAVBENCH_DASK_DEBUG") else False,
-        )
-        client = Client(cluster)
-    return Engine(
-        client,
-        {"engine": "local", "workers": cfg.workers, "address": cluster.scheduler_address},
-        cleanup=[cluster.close, lambda: shutil.rmtree(scratch, ignore_errors=True)],
-    )
+        scratch = tempfile.mkdtemp(prefix="uavbench-dask-")
+        quiet = logging.CRITICAL if not os.environ.get("UAVBENCH_DASK_DEBUG") else False
+        with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}):
+            cluster = LocalCluster(
+                n_workers=cfg.workers,
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address=None,
+                memory_limit=0,  # the work happens in subprocesses the nanny does not see
+                local_directory=scratch,
+                silence_logs=quiet,
+            )
+            client = Client(cluster)
+        cleanup = [cluster.close, lambda: shutil.rmtree(scratch, ignore_errors=True)]
+        return client, {"address": cluster.scheduler_address}, cleanup
+
+    return Engine(description={"engine": "local", "workers": cfg.workers}, start=start)
 
 
 def _connect(**kw):

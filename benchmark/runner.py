@@ -115,9 +115,12 @@ class ShardResult:
     provenance: dict[str, Any] = field(default_factory=dict)
 
     @property
+    def run_range(self) -> str:
+        return f"runs {self.first_run}-{self.first_run + self.runs - 1}"
+
+    @property
     def label(self) -> str:
-        last = self.first_run + self.runs - 1
-        return f"{self.experiment} / {self.planner} runs {self.first_run}-{last}"
+        return f"{self.experiment} / {self.planner} {self.run_range}"
 
 
 @dataclass
@@ -145,7 +148,14 @@ class SweepResult:
             self.db,
             self.out / "report",
             config=self.out / "config.json",
-            failures=[(s.experiment, s.planner, s.message) for s in self.failed_shards],
+            failures=[
+                (
+                    s.experiment,
+                    s.planner,
+                    f"runs {s.first_run}-{s.first_run + s.runs - 1}: " + s.message,
+                )
+                for s in self.failed_shards
+            ],  # fmt: skip
             **kw,
         )
 

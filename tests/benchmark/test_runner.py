@@ -278,3 +278,54 @@ def test_a_signal_to_the_main_process_stops_everything_and_resume_reruns_the_res
                for s in res.shards if not s.reused)  # fmt: skip
     assert len(db_runs(res.db)) == 4
     assert json.loads((out / "config.json").read_text())["database"]["complete"] is True
+
+
+# ---------------------------------------------------------------------------- progress
+
+
+class _Bar:
+    def __init__(self):
+        self.n = 0
+
+    def update(self, k):
+        self.n += k
+
+
+def test_progress_counts_runs_once_across_retries_and_late_events():
+    from uavbench.benchmark.runner import _Progress
+
+    bar = _Bar()
+    p = _Progress(bar)
+    for j in (1, 2, 2, 1):  # duplicates and reordering never count twice
+        p.event((0.0, ["a", 1, j]))
+    assert bar.n == 2
+    p.retry("a", 2)  # its process died: the retry starts from zero
+    assert bar.n == 0
+    p.event((0.0, ["a", 1, 3]))  # a late event of the abandoned attempt
+    p.event((0.0, ["a", 2, 1]))
+    assert bar.n == 1
+    p.done("a", 5)
+    p.event((0.0, ["a", 2, 4]))  # after the result: ignored
+    p.event((0.0, ["b", 1, 2]))
+    assert bar.n == 7
+    p.failed("b")
+    assert bar.n == 5
+
+
+def test_workers_report_every_run_as_a_dask_event(tmp_path):
+    from distributed import as_completed
+
+    from uavbench.benchmark.engines import open_engine, run_block
+
+    cfg = load_config(seeds=[0], cylinders=20, planners=["RRTConnect"], runs=3, time=0.1,
+                      workers=1, out=str(tmp_path / "e"))  # fmt: skip
+    (spec,) = plan_sweep(cfg, validate_sweep(cfg))
+    with open_engine(cfg) as engine:
+        seen = []
+        engine.client.subscribe_topic("t", seen.append)
+        fut = engine.client.submit(run_block, spec, 1, "t", "stop-t", pure=False)
+        (done,) = as_completed([fut])
+        assert done.result()["status"] == "ok"
+        events = [list(e[1]) for e in engine.client.get_events("t")]
+    assert events == [[spec["name"], 1, j] for j in (1, 2, 3)]
+    assert len(seen) <= 3  # the subscription saw at most these (delivery is asynchronous)
