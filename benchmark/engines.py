@@ -64,8 +64,6 @@ ALLOWED_FAILURES = 3
 STDERR_LINES = 20
 STDERR_CHARS = 4000
 
-PROGRESS_PREFIX = "@@run "  # mirrors worker.PROGRESS_PREFIX (kept import-free here)
-
 
 class EngineError(ValueError):
     """The cluster cannot be reached or started (one line for the user)."""
@@ -156,6 +154,8 @@ def run_block(
         ``stderr`` (tail), ``log`` and ``side`` (bytes or None) and ``provenance``
         (host, CPU model, cores, Dask worker address, start and end time).
     """
+    from .worker import PROGRESS_PREFIX
+
     worker = _current_worker()
     t0 = time.time()
     scratch = Path(

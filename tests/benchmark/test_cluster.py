@@ -125,6 +125,7 @@ def test_sigkill_of_a_dask_worker_mid_sweep_loses_no_run(tmp_path, dask_cluster,
         cluster.kill_worker(0)  # the Dask worker, its nanny and the block's process
     stdout, stderr = proc.communicate(timeout=h.PROCESS_WAIT_S)
     assert proc.returncode == 0, stderr.decode()
+    assert stderr == b""  # the scheduler reran the lost block: nothing to tell the user
     runs = db_runs(out / "benchmark.db")
     assert runs.groupby("planner").size().to_dict() == {
         "geometric_RRTConnect": 4,
