@@ -316,7 +316,9 @@ def _local(cfg) -> Engine:
                 threads_per_worker=1,
                 processes=True,
                 host="127.0.0.1",
-                dashboard_address=None,
+                # no dashboard; the scheduler's health endpoint on a free local port
+                dashboard_address="127.0.0.1:0",
+                scheduler_kwargs={"dashboard": False},
                 memory_limit=0,  # the work happens in subprocesses the nanny does not see
                 local_directory=scratch,
                 silence_logs=quiet,
@@ -385,7 +387,8 @@ def make_slurm_cluster(table: dict[str, Any], **kwargs):
         if key in table:
             opts[key] = list(table[key])
     scheduler_options = dict(kwargs.pop("scheduler_options", {}))
-    scheduler_options.setdefault("dashboard_address", None)
+    scheduler_options.setdefault("dashboard_address", "127.0.0.1:0")
+    scheduler_options.setdefault("dashboard", False)
     import dask
 
     with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}):

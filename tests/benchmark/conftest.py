@@ -106,9 +106,9 @@ class DaskCluster:
 
         with Client(scheduler_file=str(self.file), timeout=30) as c:
             c.wait_for_workers(workers, timeout=PROCESS_WAIT_S)
-            info = c.scheduler_info(n_workers=-1)["workers"]
+            pids = c.run(os.getpid)
         # worker i's address: the one whose process is in worker i's process group
-        groups = {os.getpgid(w["pid"]): addr for addr, w in info.items()}
+        groups = {os.getpgid(pid): addr for addr, pid in pids.items()}
         self.addresses = [groups[p.pid] for p in self.workers]
 
     def _start(self, cwd: Path, *args: str) -> subprocess.Popen:
