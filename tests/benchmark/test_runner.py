@@ -158,6 +158,22 @@ def test_a_hung_block_times_out_and_is_retried_once(tmp_path, plugin_env, monkey
     assert res.db is None and not (tmp_path / "t" / "benchmark.db").exists()
 
 
+def test_a_block_that_keeps_killing_its_dask_worker_is_recorded(tmp_path, plugin_env, db_runs,
+                                                               monkeypatch):  # fmt: skip
+    from uavbench.benchmark import engines
+
+    monkeypatch.setattr(engines, "ALLOWED_FAILURES", 1)  # Dask gives up after 2 deaths
+    res = run_sweep(
+        load_config(seeds=[0], cylinders=20, planners=["cluster_plugins:KillsItsDaskWorker",
+                    "RRTConnect"], runs=1, time=0.1, workers=1, out=str(tmp_path / "kw")),
+        show_progress=False,
+    )  # fmt: skip
+    lost, ok = res.shards
+    assert lost.status == "worker-lost" and not lost.ok and "Dask worker died" in lost.message
+    assert ok.ok and ok.status == "complete"  # the sweep went on, on the restarted worker
+    assert db_runs(res.db)["planner"].tolist() == ["geometric_RRTConnect"]
+
+
 # ---------------------------------------------------------------------------- the lock
 
 
