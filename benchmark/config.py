@@ -8,7 +8,7 @@ Schema (every key optional; unknown keys are errors)::
     workers = 1               # local Dask worker processes (when no scheduler is given)
     runs_per_shard = 10       # runs per block (one task, one fresh process, one seed)
     out = "reports/bench"     # output folder
-    seed = 1                  # base seed; every shard's OMPL seed derives from it
+    seed = 1                  # base seed; every block's OMPL seed derives from it
     goal_tolerance = 0.5      # m
     checker = "exact"         # collision checker strategy (exact | fcl)
     memory_mb = 4096.0        # OMPL's per-run memory limit

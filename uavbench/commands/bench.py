@@ -53,6 +53,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--runs-per-shard",
         type=positive_int,
+        metavar="R",
         help="runs per block (one task, one process, one seed; default 10)",
     )
     p.add_argument("--out", help="output folder (rerun with the same folder to resume)")
@@ -61,7 +62,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="if another process is writing --out, wait for it instead of exiting",
     )
-    p.add_argument("--seed", type=nonneg_int, help="base seed for every shard's RNG")
+    p.add_argument(
+        "--seed", type=nonneg_int, help="base seed; every block's OMPL seed derives from it"
+    )
     p.add_argument(
         "--param",
         action="append",
