@@ -249,10 +249,9 @@ def measure_dispatch(world, blocks: int = 20, rounds: int = 2) -> dict[str, floa
             pool.append(time.perf_counter() - t0)
             t0 = time.perf_counter()
             engine = open_engine(cfg)
+            client = engine.client  # a local cluster starts on first use: start it here
             t1 = time.perf_counter()
-            futures = [
-                engine.client.submit(run_block, s, 1, "perf", None, pure=False) for s in specs
-            ]
+            futures = [client.submit(run_block, s, 1, "perf", None, pure=False) for s in specs]
             assert all(f.result()["status"] == "ok" for f in as_completed(futures))
             t2 = time.perf_counter()
             engine.close()
