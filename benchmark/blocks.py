@@ -37,6 +37,7 @@ __all__ = [
     "block_seed",
     "block_spec",
     "block_timeout",
+    "run_timeout",
     "load_block",
     "merge_experiment",
     "parse_log",
@@ -47,16 +48,16 @@ __all__ = [
     "write_block",
 ]
 
-#: seconds a block's process may take beyond its runs: interpreter start, imports of
-#: numpy/scipy/ompl (seconds from a network file system), problem construction, log
-#: writing, on a loaded node
-BLOCK_START_S = 60.0
+#: seconds a block's process may take to start: interpreter, imports of numpy/scipy/ompl
+#: (seconds from a network file system, tens of seconds on an oversubscribed node: a stress
+#: run of 8 workers on 2 busy cores took over a minute), problem construction
+BLOCK_START_S = 300.0
 #: a run may overrun its time limit by this factor (Python planners check the clock once
 #: per iteration; the wheel's planners overrun by up to ~15 %) ...
 RUN_OVERRUN = 1.5
-#: ... plus this many seconds of per-run work (OMPL's result extraction, our exact
-#: verification of the path, progress rows)
-RUN_MARGIN_S = 5.0
+#: ... plus this many seconds of per-run work (OMPL's set-up before the first run, result
+#: extraction, our exact verification of the path, progress rows) on a loaded node
+RUN_MARGIN_S = 10.0
 
 #: keys of the bench configuration copied into every block spec as they are (extend
 #: here: a new key reaches the worker and the spec hash with no other change)
@@ -87,9 +88,19 @@ def block_seed(base: int, experiment: str, planner: str, block: int) -> int:
     return zlib.crc32(f"{base}:{experiment}:{planner}:{block}".encode()) % 2_000_000_000 + 1
 
 
+def run_timeout(time_s: float) -> float:
+    """Longest a single run may take, s: its limit × overrun + margin."""
+    return time_s * RUN_OVERRUN + RUN_MARGIN_S
+
+
 def block_timeout(runs: int, time_s: float) -> float:
-    """Wall-clock limit of a block's process, s: start-up + runs × (limit × overrun + margin)."""
-    return BLOCK_START_S + runs * (time_s * RUN_OVERRUN + RUN_MARGIN_S)
+    """Wall-clock limit of a block's process, s: start-up + runs × the run limit.
+
+    The task also enforces the parts: :data:`BLOCK_START_S` until the process reports it
+    is ready, then :func:`run_timeout` between two finished runs, so a hung planner is
+    stopped one run's allowance after its last run, not at the end of the whole budget.
+    """
+    return BLOCK_START_S + runs * run_timeout(time_s)
 
 
 def _hash(spec: dict[str, Any]) -> str:
@@ -109,8 +120,8 @@ def block_spec(
 ) -> dict[str, Any]:
     """The plain-dict specification of one block (what a worker process receives).
 
-    ``name``, ``timeout_s`` and (set on the worker) ``log`` are not hashed: they do not
-    change what the block computes.
+    ``name``, the ``*timeout_s`` limits and (set on the worker) ``log`` are not hashed:
+    they do not change what the block computes.
     """
     s: dict[str, Any] = {
         "experiment": experiment,
@@ -128,6 +139,8 @@ def block_spec(
     s["spec_hash"] = _hash(s)
     s["name"] = block_name(experiment, planner, block)
     s["timeout_s"] = block_timeout(runs, float(cfg.time))
+    s["start_timeout_s"] = BLOCK_START_S
+    s["run_timeout_s"] = run_timeout(float(cfg.time))
     return s
 
 

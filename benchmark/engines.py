@@ -154,7 +154,7 @@ def run_block(
         ``stderr`` (tail), ``log`` and ``side`` (bytes or None) and ``provenance``
         (host, CPU model, cores, Dask worker address, start and end time).
     """
-    from .worker import PROGRESS_PREFIX
+    from .worker import PROGRESS_PREFIX, READY_LINE
 
     worker = _current_worker()
     t0 = time.time()
@@ -184,23 +184,34 @@ def run_block(
                 env=env,
             )
 
+        beat: list[float | None] = [None]  # when the process last said it was alive
+
         def forward() -> None:
             for line in proc.stdout:
-                if topic is not None and worker is not None and line.startswith(PROGRESS_PREFIX):
-                    worker.log_event(topic, [spec["name"], attempt, int(line.split()[1])])
+                if line.startswith(READY_LINE):
+                    beat[0] = time.monotonic()
+                elif line.startswith(PROGRESS_PREFIX):
+                    beat[0] = time.monotonic()
+                    if topic is not None and worker is not None:
+                        worker.log_event(topic, [spec["name"], attempt, int(line.split()[1])])
 
         reader = threading.Thread(target=forward, daemon=True)
         reader.start()
-        deadline = time.monotonic() + float(spec["timeout_s"])
-        status = None
+        started = time.monotonic()
+        status, why = None, ""
         while True:
             try:
                 proc.wait(timeout=POLL_S)
                 break
             except subprocess.TimeoutExpired:
                 pass
-            if time.monotonic() > deadline:
-                status = "timeout"
+            now, last = time.monotonic(), beat[0]
+            if now - started > float(spec["timeout_s"]):
+                status, why = "timeout", f"the block exceeded {spec['timeout_s']:g} s"
+            elif last is None and now - started > float(spec["start_timeout_s"]):
+                status, why = "timeout", f"not started within {spec['start_timeout_s']:g} s"
+            elif last is not None and now - last > float(spec["run_timeout_s"]):
+                status, why = "timeout", f"a run exceeded {spec['run_timeout_s']:g} s"
             elif stop_event is not None and _is_set(stop_event):
                 status = "cancelled"
             if status is not None:
@@ -224,6 +235,7 @@ def run_block(
             "status": status,
             "returncode": rc,
             "signal": -rc if rc is not None and rc < 0 else None,
+            "message": why,
             "stderr": _tail(err_file),
             "log": log,
             "side": side,
@@ -343,8 +355,47 @@ def _connect(**kw):
         ) from None
 
 
+#: packages every worker must have in the client's version (the task code and the planners)
+SAME_VERSIONS = ("uavbench", "ompl")
+
+
+def version_mismatches(versions: dict[str, Any]) -> list[str]:
+    """Workers whose uavbench/ompl differ from the client's (``Client.get_versions`` data)."""
+    mine = versions["client"]["packages"]
+    bad = []
+    for address, info in sorted(versions.get("workers", {}).items()):
+        pkgs = info.get("packages", info)
+        diff = [
+            f"{p} {pkgs.get(p) or 'not installed'}"
+            for p in SAME_VERSIONS
+            if pkgs.get(p) != mine.get(p)
+        ]
+        if diff:
+            bad.append(f"{address} has {', '.join(diff)}")
+    return bad
+
+
+def _checked(client, where: str):
+    """Refuse a cluster whose present workers run other versions (they would fail every
+    block, or worse, compute different ones); workers that join later are not checked."""
+    try:
+        bad = version_mismatches(client.get_versions(packages=list(SAME_VERSIONS)))
+    except Exception:  # a worker that cannot even answer fails its tasks visibly later
+        bad = []
+    if bad:
+        mine = client.get_versions(packages=list(SAME_VERSIONS))["client"]["packages"]
+        client.close()
+        want = ", ".join(f"{p} {mine.get(p)}" for p in SAME_VERSIONS)
+        raise EngineError(
+            f"scheduler {where}: worker {bad[0]}"
+            + (f" (and {len(bad) - 1} more)" if len(bad) > 1 else "")
+            + f"; this machine has {want}: install the same on every node"
+        )
+    return client
+
+
 def _scheduler(cfg) -> Engine:
-    client = _connect(address=cfg.scheduler)
+    client = _checked(_connect(address=cfg.scheduler), cfg.scheduler)
     return Engine(client, {"engine": "scheduler", "address": cfg.scheduler})
 
 
@@ -356,7 +407,7 @@ def _scheduler_file(cfg) -> Engine:
         raise EngineError(f"scheduler_file {path}: {exc.strerror or exc}") from None
     except (json.JSONDecodeError, KeyError, TypeError):
         raise EngineError(f"scheduler_file {path}: not a Dask scheduler file") from None
-    client = _connect(scheduler_file=str(path))
+    client = _checked(_connect(scheduler_file=str(path)), str(path))
     return Engine(client, {"engine": "scheduler_file", "file": str(path), "address": address})
 
 

@@ -665,7 +665,9 @@ def _describe(outcome: dict[str, Any]) -> str:
             else f"its process exited with code {outcome.get('returncode')}"
         )
     elif status == "timeout":
-        what = "its process timed out"
+        what = "its process timed out" + (
+            f" ({outcome['message']})" if outcome.get("message") else ""
+        )
     elif status == "no-output":
         what = "its process wrote no log"
     else:

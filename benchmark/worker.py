@@ -12,7 +12,7 @@ takes one seed per process) and a segfault loses only this block.
 The spec is the plain dict of :func:`uavbench.benchmark.blocks.block_spec`, plus ``log``
 (where to write) and ``parent_pid``: the process exits by itself if that parent dies (a
 Dask worker killed under it), instead of running on as an orphan. Progress is reported to
-the parent on stdout as lines ``@@run <j>`` after each run.
+the parent on stdout: ``@@ready`` before the first run, ``@@run <j>`` after each run.
 """
 
 from __future__ import annotations
@@ -33,9 +33,11 @@ from .config import split_variant
 from .instrument import InstrumentedPlanner, RunRecord
 from .world import world_from_dict
 
-__all__ = ["PROGRESS_PREFIX", "run_shard"]
+__all__ = ["PROGRESS_PREFIX", "READY_LINE", "run_shard"]
 
 PROGRESS_PREFIX = "@@run "
+#: printed once the problem is built, just before the first run (ends the start-up allowance)
+READY_LINE = "@@ready"
 #: progress times are written rounded to 1e-9 s; an event counts at its own (rounded) row
 _TIME_EPS = 1e-9
 
@@ -148,6 +150,7 @@ def run_shard(spec: dict[str, Any]) -> None:
         print(f"{PROGRESS_PREFIX}{len(records)}", flush=True)
 
     bench.setPostRunEvent(post_run)
+    print(READY_LINE, flush=True)
     req = ot.Request(
         float(spec["time"]),
         float(spec["memory_mb"]),

@@ -245,3 +245,21 @@ def test_engine_keys_exclude_each_other_and_the_command_line_wins(tmp_path):
     j = tmp_path / "config.json"
     j.write_text(json.dumps({"bench": cfg.to_json()}))
     assert load_config(j) == cfg
+
+
+def test_workers_with_other_versions_are_named():
+    from uavbench.benchmark.engines import version_mismatches
+
+    mine = {"uavbench": "0.1.0", "ompl": "2.0.1", "numpy": "2.0"}
+    versions = {
+        "client": {"packages": mine},
+        "workers": {
+            "tcp://a:1": {"packages": {**mine, "numpy": "1.0"}},  # only ours matter
+            "tcp://b:2": {"packages": {**mine, "uavbench": None}},
+            "tcp://c:3": {"packages": {**mine, "ompl": "1.7.0"}},
+        },
+    }
+    assert version_mismatches(versions) == [
+        "tcp://b:2 has uavbench not installed",
+        "tcp://c:3 has ompl 1.7.0",
+    ]

@@ -35,6 +35,7 @@ def test_blocks_partition_the_runs_and_seeds_ignore_the_engine():
     ]  # fmt: skip
     assert len({s["ompl_seed"] for s in local}) == 6
     assert all(s["timeout_s"] == blocks.block_timeout(s["runs"], 1.0) for s in local)
+    assert blocks.block_timeout(4, 1.0) == blocks.BLOCK_START_S + 4 * blocks.run_timeout(1.0)
 
 
 @pytest.fixture(scope="module")
@@ -143,8 +144,7 @@ def test_config_json_always_describes_the_database(tmp_path, plugin_env, db_runs
 
 
 def test_a_hung_block_times_out_and_is_retried_once(tmp_path, plugin_env, monkeypatch):
-    monkeypatch.setattr(blocks, "BLOCK_START_S", 4.0)  # the limits travel in the spec
-    monkeypatch.setattr(blocks, "RUN_MARGIN_S", 0.0)
+    monkeypatch.setattr(blocks, "RUN_MARGIN_S", 1.0)  # the limits travel in the spec
     notes = []
     res = run_sweep(
         load_config(seeds=[0], cylinders=20, planners=["cluster_plugins:SleepsThroughItsLimit"],
@@ -154,7 +154,8 @@ def test_a_hung_block_times_out_and_is_retried_once(tmp_path, plugin_env, monkey
     )  # fmt: skip
     (shard,) = res.shards
     assert shard.status == "timeout" and shard.attempts == 2 and not shard.ok
-    assert "timed out" in shard.message and len(notes) == 1 and "once more" in notes[0]
+    assert "a run exceeded 1.15 s" in shard.message  # 1.5 x 0.1 s + 1 s after it started
+    assert len(notes) == 1 and "once more" in notes[0]
     assert res.db is None and not (tmp_path / "t" / "benchmark.db").exists()
 
 
