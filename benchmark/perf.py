@@ -9,10 +9,10 @@
 - **Instrumentation cost**: the timing wrapper evaluates one Python termination check per
   planner iteration; measured as segment checks per second of solve time of RRT*
   (anytime: it uses its whole budget) wrapped versus bare.
-- **Dispatch overhead**: the same blocks run by the same task function through a local
-  Dask cluster and through a plain pool of threads in this process (what the harness did
-  before Dask: one subprocess per block, started from the parent), one worker each so the
-  difference per block is exact; plus the cluster's start and close, paid once per sweep.
+- **Dispatch overhead**: each block run by the same task function through a one-worker
+  local Dask cluster and directly in this process (what a plain pool did before Dask: one
+  subprocess per block, started from the parent), back to back; the medians of the
+  differences, plus the cluster's start and close, paid once per sweep.
 - **Stress**: many one-run blocks on an oversubscribed local cluster; every run must be in
   the database exactly once (runs of one first-solution planner differ by seed, so a
   duplicated block shows as a repeated result, a lost one as a missing row).
@@ -223,17 +223,18 @@ def _one_run_blocks(world, tmp: Path, n: int, workers: int, time_s: float = 1.0)
     )
 
 
-def measure_dispatch(world, blocks: int = 20, rounds: int = 2) -> dict[str, float]:
-    """Extra wall time per block through Dask, against a thread pool running the same task.
+def measure_dispatch(world, blocks: int = 20) -> dict[str, float]:
+    """Extra wall time per block through Dask, against running the same task directly.
 
-    Both run :func:`~uavbench.benchmark.engines.run_block` on one worker, so each block's
-    process start is paid in both and the difference is Dask's own cost (submission,
-    scheduling, serialising the spec and the result, progress events). Rounds alternate
-    and the best of each is kept (the machine's other load only ever adds).
+    The task, :func:`~uavbench.benchmark.engines.run_block`, is what a plain pool of
+    threads in this process would run (the harness before Dask: one subprocess per block,
+    started from the parent). Each block is run both ways back to back, alternately, on a
+    one-worker local cluster, and the medians of the differences are reported, so slow
+    drifts of the machine's load cancel out: ``extra_ms_per_block`` (everything Dask
+    adds, including its processes' share of the CPU) and ``dispatch_ms_per_block`` (the
+    part outside the task: submission, scheduling, moving the spec and result).
     """
-    from concurrent.futures import ThreadPoolExecutor
-
-    from distributed import as_completed
+    import statistics
 
     from .engines import open_engine, run_block
     from .runner import plan_sweep, validate_sweep
@@ -241,30 +242,36 @@ def measure_dispatch(world, blocks: int = 20, rounds: int = 2) -> dict[str, floa
     with tempfile.TemporaryDirectory() as tmp:
         cfg = _one_run_blocks(world, Path(tmp), blocks, workers=1)
         specs = plan_sweep(cfg, validate_sweep(cfg))
-        pool, dask, start, close = [], [], [], []
-        for _ in range(rounds):
-            t0 = time.perf_counter()
-            with ThreadPoolExecutor(1) as ex:
-                assert all(r["status"] == "ok" for r in ex.map(run_block, specs))
-            pool.append(time.perf_counter() - t0)
-            t0 = time.perf_counter()
-            engine = open_engine(cfg)
-            client = engine.client  # a local cluster starts on first use: start it here
-            t1 = time.perf_counter()
-            futures = [client.submit(run_block, s, 1, "perf", None, pure=False) for s in specs]
-            assert all(f.result()["status"] == "ok" for f in as_completed(futures))
-            t2 = time.perf_counter()
-            engine.close()
-            dask.append(t2 - t1)
-            start.append(t1 - t0)
-            close.append(time.perf_counter() - t2)
+        t0 = time.perf_counter()
+        engine = open_engine(cfg)
+        client = engine.client  # a local cluster starts on first use: start it here
+        start = time.perf_counter() - t0
+        extra, dispatch, direct = [], [], []
+        for i, spec in enumerate(specs):
+            for way in ("direct", "dask") if i % 2 else ("dask", "direct"):
+                t0 = time.perf_counter()
+                if way == "direct":
+                    out = run_block(spec)
+                else:
+                    out = client.submit(run_block, spec, 1, "perf", None, pure=False).result()
+                wall = time.perf_counter() - t0
+                assert out["status"] == "ok", out["stderr"]
+                if way == "direct":
+                    direct.append(wall)
+                else:
+                    dask_wall = wall
+                    dispatch.append(wall - out["provenance"]["seconds"])
+            extra.append(dask_wall - direct[-1])
+        t0 = time.perf_counter()
+        engine.close()
+        close = time.perf_counter() - t0
     return {
         "blocks": blocks,
-        "pool_s_per_block": min(pool) / blocks,
-        "dask_s_per_block": min(dask) / blocks,
-        "extra_ms_per_block": 1e3 * (min(dask) - min(pool)) / blocks,
-        "cluster_start_s": min(start),
-        "cluster_close_s": min(close),
+        "direct_s_per_block": statistics.median(direct),
+        "extra_ms_per_block": 1e3 * statistics.median(extra),
+        "dispatch_ms_per_block": 1e3 * statistics.median(dispatch),
+        "cluster_start_s": start,
+        "cluster_close_s": close,
     }
 
 

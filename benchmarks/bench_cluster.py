@@ -6,8 +6,8 @@
 1. Throughput (runs/min) of one sweep with 1 and with 2 local Dask workers, and their
    ratio (goal: >= 1.8x on 2 free cores). Anytime planners use their whole time limit, so
    the sweep's work is fixed whatever the machine.
-2. Dask's dispatch overhead per block against a plain pool running the same task
-   (goal: <= 50 ms more per block).
+2. Dask's dispatch overhead per block against running the same task directly, as the
+   plain pool did (goal: <= 50 ms more per block).
 3. 200 one-run blocks on an oversubscribed local cluster of 8 workers: every run in the
    database exactly once.
 """
@@ -52,10 +52,11 @@ def main(argv: list[str] | None = None) -> int:
     world = default_world()
     d = measure_dispatch(world, blocks=args.blocks)
     print(
-        f"2. dispatch: {d['extra_ms_per_block']:+.1f} ms per block through Dask "
-        f"({1e3 * d['dask_s_per_block']:.0f} ms vs {1e3 * d['pool_s_per_block']:.0f} ms per "
-        f"one-run block in a plain pool; goal <= +50 ms); once per sweep: cluster start "
-        f"{d['cluster_start_s']:.2f} s, close {d['cluster_close_s']:.2f} s"
+        f"2. dispatch: {d['extra_ms_per_block']:+.1f} ms per block through Dask vs running "
+        f"the same task directly (goal <= +50 ms; median of {d['blocks']} one-run blocks of "
+        f"{1e3 * d['direct_s_per_block']:.0f} ms), {d['dispatch_ms_per_block']:.1f} ms of it "
+        f"outside the task; once per sweep: cluster start {d['cluster_start_s']:.2f} s, "
+        f"close {d['cluster_close_s']:.2f} s"
     )
     if not args.skip_stress:
         s = measure_stress(world, shards=args.shards, workers=args.stress_workers)

@@ -60,10 +60,11 @@ def run(args: argparse.Namespace) -> int:
         )
     d = measure_dispatch(world)
     print(
-        f"dispatch: {d['extra_ms_per_block']:+.1f} ms per block through Dask vs a plain pool "
-        f"({1e3 * d['dask_s_per_block']:.0f} vs {1e3 * d['pool_s_per_block']:.0f} ms per "
-        f"one-run block, {d['blocks']} blocks, 1 worker); local cluster start "
-        f"{d['cluster_start_s']:.2f} s and close {d['cluster_close_s']:.2f} s once per sweep"
+        f"dispatch: {d['extra_ms_per_block']:+.1f} ms per block through Dask vs running it "
+        f"directly (median of {d['blocks']} one-run blocks of "
+        f"{1e3 * d['direct_s_per_block']:.0f} ms; {d['dispatch_ms_per_block']:.1f} ms of it "
+        f"outside the task); local cluster start {d['cluster_start_s']:.2f} s and close "
+        f"{d['cluster_close_s']:.2f} s once per sweep"
     )
     overhead = []
     for planner in ("RRTConnect", "RRTstar"):
