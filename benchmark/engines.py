@@ -322,7 +322,13 @@ def _local(cfg) -> Engine:
 
         scratch = tempfile.mkdtemp(prefix="uavbench-dask-")
         quiet = logging.CRITICAL if not os.environ.get("UAVBENCH_DASK_DEBUG") else False
-        with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}):
+        settings = {
+            "distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
+            # the statistical profiler samples every worker thread every 10 ms: of no use
+            # to a task that waits for its subprocess, and it takes CPU from the planners
+            "distributed.worker.profile.enabled": False,
+        }
+        with dask.config.set(settings):
             cluster = LocalCluster(
                 n_workers=cfg.workers,
                 threads_per_worker=1,
