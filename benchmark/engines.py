@@ -73,7 +73,13 @@ def quiet_dask() -> None:
     """Silence distributed's logging and warnings in this process (users never see them)."""
     if os.environ.get("UAVBENCH_DASK_DEBUG"):
         return
-    for name in ("distributed", "dask_jobqueue", "tornado", "bokeh"):
+    import distributed  # noqa: F401 - its import configures its loggers: override after
+
+    # distributed configures levels on child loggers too ("distributed.client" at warning
+    # says "Couldn't gather keys, rescheduling" when a worker dies with a result): all
+    prefixes = ("distributed", "dask_jobqueue", "tornado", "bokeh")
+    names = [n for n in logging.root.manager.loggerDict if n.startswith(prefixes)]
+    for name in {*prefixes, *names}:
         logging.getLogger(name).setLevel(logging.CRITICAL)
     warnings.filterwarnings("ignore", module=r"distributed(\..*)?$")
     warnings.filterwarnings("ignore", module=r"dask_jobqueue(\..*)?$")
