@@ -60,6 +60,21 @@ CONNECT_TIMEOUT_S = 5.0
 POLL_S = 0.5
 #: how many times the scheduler reruns a task whose worker died under it
 ALLOWED_FAILURES = 3
+#: tasks a worker holds per thread: exactly the one it runs. Dask's default (1.1, i.e. two
+#: tasks for a one-thread worker) queues a second block on the worker, which gains
+#: nothing for blocks of seconds or more, and a worker that dies counts against every task
+#: it holds: a block that kills its worker would take an innocent queued one down with it
+WORKER_SATURATION = 1.0
+
+
+def _scheduler_settings() -> dict[str, Any]:
+    """Dask settings of the schedulers this process starts (local cluster, SLURM)."""
+    return {
+        "distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
+        "distributed.scheduler.worker-saturation": WORKER_SATURATION,
+    }
+
+
 #: lines and characters of a failed block's stderr kept for the report
 STDERR_LINES = 20
 STDERR_CHARS = 4000
@@ -329,7 +344,7 @@ def _local(cfg) -> Engine:
         scratch = tempfile.mkdtemp(prefix="uavbench-dask-")
         quiet = logging.CRITICAL if not os.environ.get("UAVBENCH_DASK_DEBUG") else False
         settings = {
-            "distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
+            **_scheduler_settings(),
             # the statistical profiler samples every worker thread every 10 ms: of no use
             # to a task that waits for its subprocess, and it takes CPU from the planners
             "distributed.worker.profile.enabled": False,
@@ -454,7 +469,7 @@ def make_slurm_cluster(table: dict[str, Any], **kwargs):
     scheduler_options.setdefault("dashboard", False)
     import dask
 
-    with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}):
+    with dask.config.set(_scheduler_settings()):
         return SLURMCluster(
             **opts, scheduler_options=scheduler_options, silence_logs="critical", **kwargs
         )
