@@ -6,9 +6,10 @@ Schema (every key optional; unknown keys are errors)::
     runs = 20                 # runs per planner and world
     time = 1.0                # seconds per run (a safety cap when budget_checks is set)
     budget_checks = 20000     # end each run at this many collision checks (state + segment)
-    workers = 1               # worker processes
+    workers = 1               # local Dask worker processes (when no scheduler is given)
+    runs_per_shard = 10       # runs per block (one task, one fresh process, one seed)
     out = "reports/bench"     # output folder
-    seed = 1                  # base seed; every shard's OMPL seed derives from it
+    seed = 1                  # base seed; every block's OMPL seed derives from it
     goal_tolerance = 0.5      # m
     checker = "exact"         # collision checker strategy (exact | fcl)
     memory_mb = 4096.0        # OMPL's per-run memory limit
@@ -33,6 +34,21 @@ grids are expanded when the configuration is loaded (``benchmark/variants.py``),
 same sweep. ``planners`` given as an override (``--planners``) replaces the file's
 ``planners`` and ``sweep`` together.
 
+    # where the blocks run (at most one of these three; default: a local cluster)
+    scheduler = "tcp://10.0.0.5:8786"     # an existing Dask scheduler
+    scheduler_file = "scheduler.json"     # or its scheduler file
+    [cluster]                             # or SLURM jobs started by dask-jobqueue
+    cores = 8                             # per job; one single-threaded worker per core
+    memory = "16GB"                       # per job
+    walltime = "02:00:00"
+    partition = "compute"                 # (or queue = ...)
+    jobs = 4
+    job_extra_directives = ["--exclusive"]
+    job_script_prologue = ["source ~/venvs/uavbench/bin/activate"]
+
+Nothing about where blocks run changes what they compute: the engine keys are not part of
+a block's specification, so a sweep resumed on another engine keeps its finished blocks.
+
 A ``config.json`` written by a previous ``uavbench bench`` is also accepted (its
 ``bench`` object has this schema), so one command reruns an experiment.
 """
@@ -48,6 +64,7 @@ from pathlib import Path
 from typing import Any
 
 from . import variants
+from .blocks import safe_name
 from .variants import VariantError, expand_variants
 from .world import BUILTIN_WORLDS, CylinderWorld, WorldError, generate_world, load_world
 
@@ -57,7 +74,6 @@ __all__ = [
     "ConfigError",
     "WorldSpec",
     "load_config",
-    "safe_name",
     "split_variant",
 ]
 
@@ -95,6 +111,86 @@ def _is_int(v: Any) -> bool:
 
 class ConfigError(ValueError):
     """A malformed or inconsistent benchmark configuration (names the key)."""
+
+
+#: ``runs_per_shard`` default: a block of 10 runs costs one process start (about 0.3 s of
+#: imports and problem set-up, 3 % of ten 1 s runs), loses at most 10 runs to a crash or
+#: an interrupt, and splits the presets' 20 and 50 runs into 2 and 5 blocks so that two
+#: or more workers stay busy to the end (docs/harness.md).
+DEFAULT_RUNS_PER_SHARD = 10
+
+_SCHEDULER = re.compile(r"^(?:(tcp|tls)://)?(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(\d{1,5})$")
+
+#: the ``[cluster]`` table (dask-jobqueue's SLURMCluster) — key: (type, required)
+CLUSTER_KEYS: dict[str, tuple[type, bool]] = {
+    "cores": (int, True),
+    "memory": (str, True),
+    "processes": (int, False),
+    "walltime": (str, False),
+    "queue": (str, False),
+    "partition": (str, False),
+    "account": (str, False),
+    "jobs": (int, False),
+    "job_extra_directives": (list, False),
+    "job_script_prologue": (list, False),
+    "python": (str, False),
+    "local_directory": (str, False),
+    "log_directory": (str, False),
+    "interface": (str, False),
+}
+_WALLTIME = re.compile(r"^(\d+-)?\d{1,3}:\d{2}(:\d{2})?$")
+
+
+def validate_scheduler(address: str) -> str:
+    """``tcp://HOST:PORT``, ``tls://HOST:PORT`` or ``HOST:PORT`` (then tcp); returns the URL."""
+    m = _SCHEDULER.match(address.strip()) if isinstance(address, str) else None
+    if not m or not 0 < int(m.group(3)) < 65536:
+        raise ConfigError(
+            f"scheduler: expected tcp://HOST:PORT or tls://HOST:PORT (port 1-65535), "
+            f"got {address!r}"
+        )
+    return f"{m.group(1) or 'tcp'}://{m.group(2)}:{m.group(3)}"
+
+
+def validate_cluster(table: Any) -> dict[str, Any]:
+    """Check a ``[cluster]`` table (types, required keys, ranges); returns a copy."""
+    if not isinstance(table, dict):
+        raise ConfigError("cluster: must be a table ([cluster])")
+    unknown = sorted(set(table) - set(CLUSTER_KEYS))
+    if unknown:
+        raise ConfigError(
+            f"cluster.{unknown[0]}: unknown key (known: {', '.join(sorted(CLUSTER_KEYS))})"
+        )
+    for key, (typ, required) in CLUSTER_KEYS.items():
+        if key not in table:
+            if required:
+                raise ConfigError(f"cluster.{key}: required")
+            continue
+        v = table[key]
+        if isinstance(v, bool) or not isinstance(v, typ):
+            raise ConfigError(f"cluster.{key}: must be {typ.__name__}, got {v!r}")
+        if typ is int and v <= 0:
+            raise ConfigError(f"cluster.{key}: must be a positive integer, got {v!r}")
+        if typ is list and not all(isinstance(x, str) for x in v):
+            raise ConfigError(f"cluster.{key}: must be a list of strings")
+    if "queue" in table and "partition" in table:
+        raise ConfigError("cluster.partition: give queue or partition, not both")
+    if table.get("processes", 1) > table["cores"]:
+        raise ConfigError(
+            f"cluster.processes: at most cores ({table['cores']}), got {table['processes']}"
+        )
+    if "walltime" in table and not _WALLTIME.match(table["walltime"]):
+        raise ConfigError(f"cluster.walltime: expected [D-]HH:MM[:SS], got {table['walltime']!r}")
+    from dask.utils import parse_bytes
+
+    try:
+        if parse_bytes(table["memory"]) <= 0:
+            raise ValueError
+    except ValueError:
+        raise ConfigError(
+            f"cluster.memory: expected a size such as '16GB', got {table['memory']!r}"
+        ) from None
+    return {k: list(v) if isinstance(v, list) else v for k, v in table.items()}
 
 
 def split_variant(label: str) -> tuple[str, dict[str, str]]:
@@ -148,6 +244,18 @@ class BenchConfig:
     simplify: bool = False
     worlds: tuple[WorldSpec, ...] = (WorldSpec("builtin", "dense250"),)
     params: dict[str, dict[str, Any]] = field(default_factory=dict)
+    runs_per_shard: int = DEFAULT_RUNS_PER_SHARD
+    scheduler: str | None = None
+    scheduler_file: str | None = None
+    cluster: dict[str, Any] | None = None
+
+    @property
+    def engine(self) -> str:
+        """Where blocks run: ``scheduler``, ``scheduler_file``, ``cluster`` or ``local``."""
+        for key in ("scheduler", "scheduler_file", "cluster"):
+            if getattr(self, key) is not None:
+                return key
+        return "local"
 
     def validate(self) -> None:
         if not self.planners:
@@ -172,6 +280,20 @@ class BenchConfig:
             raise ConfigError(f"budget_checks: must be a positive integer, got {b!r}")
         if not (_is_int(self.workers) and self.workers > 0):
             raise ConfigError(f"workers: must be a positive integer, got {self.workers!r}")
+        rps = self.runs_per_shard
+        if isinstance(rps, bool) or not (isinstance(rps, int) and rps > 0):
+            raise ConfigError(f"runs_per_shard: must be a positive integer, got {rps!r}")
+        given = [k for k in ("scheduler", "scheduler_file", "cluster") if getattr(self, k)]
+        if len(given) > 1:
+            raise ConfigError(f"{given[1]}: give only one of scheduler, scheduler_file, cluster")
+        if self.scheduler is not None:
+            validate_scheduler(self.scheduler)
+        if self.scheduler_file is not None and not (
+            isinstance(self.scheduler_file, str) and self.scheduler_file.strip()
+        ):
+            raise ConfigError(f"scheduler_file: must be a file path, got {self.scheduler_file!r}")
+        if self.cluster is not None:
+            validate_cluster(self.cluster)
         if not (_is_int(self.seed) and 0 <= self.seed <= MAX_SEED):
             raise ConfigError(f"seed: must be an integer in [0, 2^64 - 1], got {self.seed!r}")
         if self.checker not in ("exact", "fcl"):
@@ -202,8 +324,23 @@ _SCALARS = (
     "memory_mb",
     "progress_interval",
     "simplify",
+    "runs_per_shard",
+    "scheduler",
+    "scheduler_file",
 )
-_KEYS = {*_SCALARS, "planners", "worlds", "seeds", "cylinders", "dim", "params", "sweep"}
+#: where blocks run; giving one (in a file or as an override) replaces the others
+ENGINE_KEYS = ("workers", "scheduler", "scheduler_file", "cluster")
+_KEYS = {
+    *_SCALARS,
+    "planners",
+    "worlds",
+    "seeds",
+    "cylinders",
+    "dim",
+    "params",
+    "sweep",
+    "cluster",
+}
 
 
 def _world_specs_from(
@@ -251,7 +388,7 @@ def _from_mapping(data: dict[str, Any], base: Path) -> dict[str, Any]:
         raise ConfigError(f"{unknown[0]}: unknown key (known: {', '.join(sorted(_KEYS))})")
     out: dict[str, Any] = {}
     for key in _SCALARS:
-        if key in data:
+        if key in data and not (data[key] is None and key in ENGINE_KEYS):
             out[key] = data[key]
     if "planners" in data:
         p = data["planners"]
@@ -275,7 +412,16 @@ def _from_mapping(data: dict[str, Any], base: Path) -> dict[str, Any]:
         if not isinstance(sweep, dict) or not all(isinstance(v, dict) for v in sweep.values()):
             raise ConfigError("sweep: must be a table of tables ([sweep.PlannerName])")
         out["sweep"] = {k: dict(v) for k, v in sweep.items()}
-    for key, typ in (("runs", int), ("workers", int), ("seed", int)):
+    if data.get("cluster") is not None:
+        out["cluster"] = validate_cluster(data["cluster"])
+    for key in ("scheduler", "scheduler_file"):
+        if key in out and not isinstance(out[key], str):
+            raise ConfigError(f"{key}: must be a string, got {out[key]!r}")
+    if "scheduler" in out:
+        out["scheduler"] = validate_scheduler(out["scheduler"])
+    if "scheduler_file" in out and not Path(out["scheduler_file"]).is_absolute():
+        out["scheduler_file"] = str(base / out["scheduler_file"])
+    for key, typ in (("runs", int), ("workers", int), ("seed", int), ("runs_per_shard", int)):
         if key in out and (isinstance(out[key], bool) or not isinstance(out[key], typ)):
             raise ConfigError(f"{key}: must be an integer, got {out[key]!r}")
     if "simplify" in out and not isinstance(out["simplify"], bool):
@@ -329,20 +475,21 @@ def load_config(path: str | Path | None = None, **overrides: Any) -> BenchConfig
             fields["planners"] = expand_variants(fields.get("planners", ()), sweep)
         except VariantError as exc:
             raise ConfigError(str(exc)) from None
+    if any(overrides.get(k) is not None for k in ENGINE_KEYS):
+        # an engine chosen on the command line replaces the file's (e.g. --workers 4 runs
+        # locally a sweep whose config.json was written on a cluster)
+        for key in ENGINE_KEYS[1:]:
+            fields.pop(key, None)
     for key, value in overrides.items():
         if value is not None:
+            if key == "scheduler":
+                value = validate_scheduler(value)
+            if key == "cluster":
+                value = validate_cluster(value)
             fields[key] = value
     cfg = replace(BenchConfig(), **fields)
     cfg.validate()
     return cfg
-
-
-_UNSAFE = re.compile(r"[^A-Za-z0-9_.+-]")
-
-
-def safe_name(name: str) -> str:
-    """``name`` as a file-name component (experiment logs, shard files)."""
-    return _UNSAFE.sub("_", name)
 
 
 def _source(spec: WorldSpec) -> str:

@@ -9,6 +9,13 @@
 - **Instrumentation cost**: the timing wrapper evaluates one Python termination check per
   planner iteration; measured as segment checks per second of solve time of RRT*
   (anytime: it uses its whole budget) wrapped versus bare.
+- **Dispatch overhead**: each block run by the same task function through a one-worker
+  local Dask cluster and directly in this process (what a plain pool did before Dask: one
+  subprocess per block, started from the parent), back to back; the medians of the
+  differences, plus the cluster's start and close, paid once per sweep.
+- **Stress**: many one-run blocks on an oversubscribed local cluster; every run must be in
+  the database exactly once (runs of one first-solution planner differ by seed, so a
+  duplicated block shows as a repeated result, a lost one as a missing row).
 """
 
 from __future__ import annotations
@@ -21,7 +28,13 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-__all__ = ["measure_instrumentation", "measure_overhead", "measure_scaling"]
+__all__ = [
+    "measure_dispatch",
+    "measure_instrumentation",
+    "measure_overhead",
+    "measure_scaling",
+    "measure_stress",
+]
 
 
 def _solve_times(db: Path) -> list[float]:
@@ -58,8 +71,9 @@ def measure_scaling(cfg, workers=(1, 2)) -> list[dict[str, Any]]:
 def measure_overhead(world, planner: str, runs: int, time_s: float) -> dict[str, float]:
     """Per-run overhead of the harness and of a bare SimpleSetup.solve loop.
 
-    The harness is run twice, with ``runs`` and ``2 * runs`` runs, so its fixed cost
-    (worker process start, imports, problem construction, log merge, database) and its
+    The harness is run twice, with ``runs`` and ``2 * runs`` runs in one block, so its
+    fixed cost (local cluster start, worker process start, imports, problem construction,
+    log merge, database) and its
     marginal cost per run (OMPL's result extraction, our verification and bookkeeping)
     are separated: marginal = (overhead(2N) - overhead(N)) / N.
     """
@@ -97,6 +111,7 @@ def measure_overhead(world, planner: str, runs: int, time_s: float) -> dict[str,
             cfg = BenchConfig(
                 planners=(planner,),
                 runs=n,
+                runs_per_shard=n,  # one block: its fixed cost is paid once
                 time=time_s,
                 workers=1,
                 out=str(Path(tmp) / f"o{n}"),
@@ -187,4 +202,101 @@ def measure_instrumentation(world, time_s: float = 0.5, calls: int = 200_000) ->
         "extra_us_per_iteration": extra,
         "rrtstar_iterations_per_s": iters_per_s,
         "rrtstar_slowdown": extra * 1e-6 * iters_per_s,
+    }
+
+
+def _one_run_blocks(world, tmp: Path, n: int, workers: int, time_s: float = 1.0):
+    """A sweep of ``n`` one-run blocks of RRTConnect (milliseconds each) on ``world``."""
+    from .config import BenchConfig, WorldSpec
+    from .world import save_world
+
+    wfile = tmp / "w.json"
+    save_world(world, wfile)
+    return BenchConfig(
+        planners=("RRTConnect",),
+        runs=n,
+        runs_per_shard=1,
+        time=time_s,
+        workers=workers,
+        out=str(tmp / "out"),
+        worlds=(WorldSpec("file", str(wfile)),),
+    )
+
+
+def measure_dispatch(world, blocks: int = 20) -> dict[str, float]:
+    """Extra wall time per block through Dask, against running the same task directly.
+
+    The task, :func:`~uavbench.benchmark.engines.run_block`, is what a plain pool of
+    threads in this process would run (the harness before Dask: one subprocess per block,
+    started from the parent). Each block is run both ways back to back, alternately, on a
+    one-worker local cluster, and the medians of the differences are reported, so slow
+    drifts of the machine's load cancel out: ``extra_ms_per_block`` (everything Dask
+    adds, including its processes' share of the CPU) and ``dispatch_ms_per_block`` (the
+    part outside the task: submission, scheduling, moving the spec and result).
+    """
+    import statistics
+
+    from .engines import open_engine, run_block
+    from .runner import plan_sweep, validate_sweep
+
+    with tempfile.TemporaryDirectory() as tmp:
+        cfg = _one_run_blocks(world, Path(tmp), blocks, workers=1)
+        specs = plan_sweep(cfg, validate_sweep(cfg))
+        t0 = time.perf_counter()
+        engine = open_engine(cfg)
+        client = engine.client  # a local cluster starts on first use: start it here
+        start = time.perf_counter() - t0
+        extra, dispatch, direct = [], [], []
+        for i, spec in enumerate(specs):
+            for way in ("direct", "dask") if i % 2 else ("dask", "direct"):
+                t0 = time.perf_counter()
+                if way == "direct":
+                    out = run_block(spec)
+                else:
+                    out = client.submit(run_block, spec, 1, "perf", None, pure=False).result()
+                wall = time.perf_counter() - t0
+                assert out["status"] == "ok", out["stderr"]
+                if way == "direct":
+                    direct.append(wall)
+                else:
+                    dask_wall = wall
+                    dispatch.append(wall - out["provenance"]["seconds"])
+            extra.append(dask_wall - direct[-1])
+        t0 = time.perf_counter()
+        engine.close()
+        close = time.perf_counter() - t0
+    return {
+        "blocks": blocks,
+        "direct_s_per_block": statistics.median(direct),
+        "extra_ms_per_block": 1e3 * statistics.median(extra),
+        "dispatch_ms_per_block": 1e3 * statistics.median(dispatch),
+        "cluster_start_s": start,
+        "cluster_close_s": close,
+    }
+
+
+def measure_stress(world, shards: int = 200, workers: int = 8) -> dict[str, Any]:
+    """``shards`` one-run blocks on ``workers`` local Dask workers (oversubscribed)."""
+    from .runner import run_sweep
+
+    key = ("first_solution_length", "state_checks", "segment_checks", "solution_length")
+    with tempfile.TemporaryDirectory() as tmp:
+        cfg = _one_run_blocks(world, Path(tmp), shards, workers=workers)
+        t0 = time.perf_counter()
+        res = run_sweep(cfg, show_progress=False)
+        wall = time.perf_counter() - t0
+        with sqlite3.connect(res.db) as conn:
+            rows = conn.execute(f"SELECT {', '.join(key)} FROM runs").fetchall()
+        logs = sorted((Path(cfg.out) / "logs" / "shards").glob("*.log"))
+    distinct = len(set(rows))
+    return {
+        "shards": shards,
+        "workers": workers,
+        "wall_s": wall,
+        "runs_in_database": len(rows),
+        "block_files": len(logs),
+        "failed_blocks": len(res.failed_shards),
+        "retried_blocks": sum(s.attempts > 1 for s in res.shards),
+        "lost": shards - distinct,
+        "duplicated": len(rows) - distinct,
     }
