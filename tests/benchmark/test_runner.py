@@ -178,18 +178,13 @@ def test_a_block_that_keeps_killing_its_dask_worker_is_recorded(tmp_path, plugin
 # ---------------------------------------------------------------------------- the lock
 
 
-HOLD = """
-import sys, time
-from uavbench.benchmark.lock import output_lock
-with output_lock(sys.argv[1], command=["holder-of-the-folder"]):
-    print("held", flush=True)
-    time.sleep(float(sys.argv[2]))
-"""
+#: holds a folder's lock in another process
+HOLD = Path(__file__).parents[1] / "scripts" / "hold_lock.py"
 
 
 def _hold(folder: Path, seconds: float) -> subprocess.Popen:
     p = subprocess.Popen(
-        [sys.executable, "-c", HOLD, str(folder), str(seconds)], stdout=subprocess.PIPE, text=True
+        [sys.executable, str(HOLD), str(folder), str(seconds)], stdout=subprocess.PIPE, text=True
     )
     assert p.stdout.readline().strip() == "held"
     return p
@@ -207,6 +202,17 @@ def test_a_second_writer_exits_2_naming_the_holder(tmp_path, bench):
         (line,) = proc.stderr.strip().splitlines()
         assert f"pid {holder.pid}" in line and "holder-of-the-folder" in line and "--wait" in line
         assert sorted(p.name for p in out.iterdir()) == [".lock"]  # nothing written
+        run = subprocess.run(  # the main job takes the same lock on its folder
+            [sys.executable, "-m", "uavbench", "run", "--out", str(out)],
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert run.returncode == 2, run.stderr
+        (line,) = run.stderr.strip().splitlines()
+        assert line.startswith("uavbench run: error:") and f"pid {holder.pid}" in line
+        assert sorted(p.name for p in out.iterdir()) == [".lock"]
     finally:
         holder.kill()
         holder.wait()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 
 from ..errors import input_phase
@@ -24,15 +25,25 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--config", metavar="FILE", help="a bench TOML/config.json replacing the preset's sweep"
     )
+    p.add_argument(
+        "--wait",
+        action="store_true",
+        help="if another process is writing --out, wait for it instead of exiting",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..benchmark.lock import check_unlocked, output_lock
     from ..pipeline import execute, prepare
 
     out = args.out or f"reports/{args.preset}"
     with input_phase():
         check_out_dir(out)
         plan = prepare(out, args.preset, args.config)
-    code = execute(plan, argv=sys.argv)
+        check_unlocked(out, wait=args.wait)
+    with contextlib.ExitStack() as held:
+        with input_phase():  # another writer: one line, exit 2, nothing written
+            held.enter_context(output_lock(out, wait=args.wait, command=sys.argv))
+        code = execute(plan, argv=sys.argv)
     print(f"report: {out}/index.md and {out}/index.html")
     return code
