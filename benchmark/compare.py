@@ -121,6 +121,10 @@ CLOCK_CHECKS_FLAG = (
     "most runs stopped at the time limit: their checks count the work done in that time "
     "(machine speed), not the effort to a result"
 )
+BUDGET_CHECKS_FLAG = (
+    "most runs stopped at the check budget: their checks count the budget (and one "
+    "iteration past it), not the effort to a result"
+)
 #: Planner settings that differ between any two runs of the same configuration.
 VOLATILE_SETTINGS = ("seed", "projection.")
 
@@ -646,6 +650,13 @@ def _clock_stopped(runs: pd.DataFrame, timelimit: Any) -> float:
     return float((runs["solve_time"] >= CLOCK_STOP_FRACTION * float(timelimit)).mean())
 
 
+def _budget_stopped(runs: pd.DataFrame) -> float:
+    """Fraction of ``runs`` ended by their collision-check budget (``stopped_by``)."""
+    if not runs["stopped_by"].notna().any():
+        return 0.0
+    return float((runs["stopped_by"].astype(str) == "budget").mean())
+
+
 def _flags(metric: str, experiment: str, diffs: list[Difference], budgeted: bool) -> list[str]:
     kinds = set(FLAGGED_BY[metric])
     if metric in ("success", "final_length") and not budgeted:
@@ -1037,6 +1048,8 @@ def compare_databases(
                     or _clock_stopped(rb, db.experiment(pair.b_id)["timelimit"]) > 0.5
                 ):
                     row.flags.append(CLOCK_CHECKS_FLAG)
+                if metric == "checks" and (_budget_stopped(ra) > 0.5 or _budget_stopped(rb) > 0.5):
+                    row.flags.append(BUDGET_CHECKS_FLAG)
                 rows.append(row)
     tested = [r for r in rows if r.test != "none"]
     for r, q in zip(tested, stats.holm([r.p for r in tested]), strict=True):

@@ -381,7 +381,8 @@ def _world_specs_from(
 
 
 def _from_mapping(data: dict[str, Any], base: Path) -> dict[str, Any]:
-    if "bench" in data and isinstance(data["bench"], dict) and "planners" not in data:
+    written = "bench" in data and isinstance(data["bench"], dict) and "planners" not in data
+    if written:
         data = data["bench"]  # a config.json written by a previous run
     unknown = sorted(set(data) - _KEYS)
     if unknown:
@@ -428,6 +429,9 @@ def _from_mapping(data: dict[str, Any], base: Path) -> dict[str, Any]:
         raise ConfigError("simplify: must be true or false")
     if "out" in out and not isinstance(out["out"], str):
         raise ConfigError("out: must be a string")
+    if written and "out" in out and not Path(out["out"]).is_absolute():
+        # a config.json names its own folder relatively (the folder can be moved)
+        out["out"] = str(base / out["out"])
     return out
 
 

@@ -639,8 +639,10 @@ class Sweep:
             if not r.ok:
                 entry.update(message=r.message, signal=r.signal, stderr=r.stderr)
             blocks.append(entry)
+        # paths relative to the folder: config.json can be moved with it
+        bench = {**self.cfg.to_json(), "out": "."}
         data = {
-            "bench": self.cfg.to_json(),
+            "bench": bench,
             "engine": self.engine.description,
             "database": {
                 "path": db.name if db else None,

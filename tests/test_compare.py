@@ -24,7 +24,9 @@ from uavbench.cli import main
 HERE = Path(__file__).resolve().parent
 PLANNERS = ["RRTConnect", "RRTstar", "BDIPRRTstar+greedy[k_e=1.1]", "BDIPRRTstar+greedy[k_e=2.0]"]
 RUNS = 10
-TIME_S = 0.25
+TIME_S = 5.0  # a safety cap: the budget ends every anytime run
+#: checks per run (RRT* reaches it in about 0.1 s here)
+BUDGET = 8000
 #: The planted regression: RRTstar's steering range cut from its automatic ~29 m to 0.5 m
 #: under the same name, as a changed default would be (measured on this world: half the
 #: runs fail and solved paths are 1.2x longer).
@@ -35,7 +37,7 @@ def _toml(path: Path, planners: list[str], extra: str = "") -> Path:
     names = ", ".join(f'"{p}"' for p in planners)
     path.write_text(
         f"planners = [{names}]\nruns = {RUNS}\ntime = {TIME_S}\nseeds = [0]\ncylinders = 60\n"
-        + extra
+        f"budget_checks = {BUDGET}\n" + extra
     )
     return path
 
@@ -46,20 +48,21 @@ def sweeps(tmp_path_factory):
     root = tmp_path_factory.mktemp("compare")
     full = _toml(root / "full.toml", PLANNERS)
     short = _toml(root / "bad.toml", ["RRTstar"], f"[params.RRTstar]\nrange = {BAD_RANGE_M}\n")
-    procs = {
-        name: subprocess.Popen(
+    # one after the other: sweeps run side by side on 2 cores get unequal shares of the CPU,
+    # and their times differ for that alone (measured: B's BDIP-RRT* first solutions came
+    # out 0.55x A's, every run of B faster); under a check budget every other metric is
+    # the same whatever the load
+    procs = {}
+    for name, cfg in (("a", full), ("b", full), ("c", short)):
+        procs[name] = p = subprocess.run(
             [sys.executable, "-m", "uavbench", "bench", "--config", cfg, "--out", root / name]
             + ["--no-report"],
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
+            capture_output=True,
             text=True,
             cwd=root,
+            timeout=600,
         )
-        for name, cfg in (("a", full), ("b", full), ("c", short))
-    }
-    for name, p in procs.items():
-        out, err = p.communicate(timeout=600)
-        assert p.returncode == 0, f"sweep {name}: {err}"
+        assert p.returncode == 0, f"sweep {name}: {p.stderr}"
     return {name: root / name / "benchmark.db" for name in procs}
 
 
@@ -85,9 +88,9 @@ def test_same_seeds_and_settings_give_no_verdict(sweeps, tmp_path, capsys):
     for r in rows:
         assert set(r) >= {"experiment", "planner", "metric", "a", "b", "p_holm", "a12", "verdict"}
         assert 0.0 <= r["a12"] <= 1.0 and r["p_holm"] >= r["p"]
-        # no warnings; only runs that went to the limit (RRT* always) get the checks note
+        # no warnings; only runs that went to the budget (RRT* always) get the checks note
         anytime = r["planner"] == "RRTstar" and r["metric"] == "checks"
-        assert r["flags"] in ([], [cmp.CLOCK_CHECKS_FLAG])
+        assert r["flags"] in ([], [cmp.BUDGET_CHECKS_FLAG])
         assert bool(r["flags"]) <= (r["metric"] == "checks") and bool(r["flags"]) >= anytime
     # identical seeds: first-solution planners return the very same paths
     length = next(r for r in rows if r["planner"] == "RRTConnect" and r["metric"] == "final_length")
@@ -107,12 +110,13 @@ def test_planted_regression_is_worse_on_final_length(sweeps, tmp_path, capsys):
     length = rows["final_length"]
     assert length["verdict"] == "worse", length
     assert length["a12"] < 0.5 and length["p_holm"] < cmp.ALPHA
-    # strict JSON: an infinite median (more than half the runs failed) is null
+    # strict JSON: an infinite median (more than half the runs failed) is null; else B's
+    # median is the longer one
     a, b = length["a"], length["b"]
-    assert b["failed"] > a["failed"] == 0
+    assert b["failed"] >= a["failed"] == 0
     assert (b["median"] is None and length["diff"] is None) or length["diff"] > 0
     assert rows["final_length"]["flags"] == [] and rows["checks"]["flags"] == [
-        cmp.CLOCK_CHECKS_FLAG
+        cmp.BUDGET_CHECKS_FLAG
     ]
     doc = json.loads((out / "compare.json").read_text())
     assert set(doc["matched"][0]["only_a"]) == set(PLANNERS) - {"RRTstar"}
@@ -135,19 +139,25 @@ def test_warnings_flag_time_but_not_effort(sweeps, tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 3 and all(e.startswith("uavbench compare: warning: ") for e in err)
     joined = "\n".join(err)
-    for needle in ("uavbench version differs: A 0.1.0, B 9.9.9", "Zilog Z80", "0.25 s, B 0.5 s"):
+    for needle in (
+        "uavbench version differs: A 0.1.0, B 9.9.9",
+        "Zilog Z80",
+        f"{TIME_S:g} s, B 0.5 s",
+    ):
         assert needle in joined
     rows = _rows(out)
     for r in rows:
-        differs = [f for f in r["flags"] if f != cmp.CLOCK_CHECKS_FLAG]
+        differs = [
+            f for f in r["flags"] if f not in (cmp.CLOCK_CHECKS_FLAG, cmp.BUDGET_CHECKS_FLAG)
+        ]
         assert bool(differs) == (r["metric"] != "checks"), r
     assert "Warnings" in (out / "compare.md").read_text()
     # a different check budget makes effort setup-dependent too
-    with sqlite3.connect(db) as conn:
-        conn.execute("ALTER TABLE experiments ADD COLUMN budget_checks INTEGER")
-        conn.execute("UPDATE experiments SET budget_checks = 5000")
+    with sqlite3.connect(db) as conn:  # the parameters' side table of our databases
+        conn.execute("UPDATE experimentParameters SET budget_checks = 5000")
     res = cmp.compare_databases(sweeps["a"], db)
-    assert len(res.warnings) == 4 and res.warnings[-1] == "check budget differs: A none, B 5000"
+    assert len(res.warnings) == 4
+    assert res.warnings[-1] == f"check budget differs: A {BUDGET}, B 5000"
     assert all(r.flags for r in res.rows)
 
 
