@@ -104,6 +104,104 @@ def parse_settings(text: str) -> dict[str, str]:
     return out
 
 
+class _Watch:
+    """One run's termination condition: the limits, and every improvement time-stamped.
+
+    The condition is a closure over locals (evaluated once per planner iteration, so it
+    avoids attribute lookups: measured by ``uavbench bench-perf``). It stops the run at the
+    collision-check budget (checked first) or at OMPL's own condition (time), samples the
+    cumulative checks about every ``sample_s``, and records each better exact solution:
+    from ``best_cost()`` for planners that show it at once (RRT* family, BIT*), else from
+    the problem definition's solution count.
+    """
+
+    def __init__(self, ptc, rec: RunRecord, pdef, checker, best_cost, budget: int | None):
+        self.ptc, self.rec, self.pdef, self.checker = ptc, rec, pdef, checker
+        self.best_cost = best_cost
+        # a budget of None never binds: compare against a count no run reaches
+        self.budget = budget if budget is not None else 1 << 62
+        opt = pdef.getOptimizationObjective()
+        self.opt = opt
+        self.is_length = opt is None or "PathLength" in type(opt).__name__
+        self.seen = pdef.getSolutionCount()
+        self.stopped = ""
+        self.t0 = 0.0
+
+    def checks(self) -> int:
+        return self.checker.state_checks + self.checker.segment_checks
+
+    def note_solution(self, now: float) -> None:
+        """Record the problem definition's best solution if it is exact and better."""
+        pdef = self.pdef
+        if not pdef.hasExactSolution():
+            return
+        path = pdef.getSolutionPath()
+        opt = self.opt
+        cost = float(path.cost(opt).value()) if opt is not None else float(path.length())
+        self.rec.improve(now, cost, float(path.length()), self.checks())
+
+    def note_cost(self, now: float) -> None:
+        c = self.best_cost().value()
+        if c < math.inf:
+            self.rec.improve(now, c, c if self.is_length else math.nan, self.checks())
+
+    def condition(self, sample_s: float):
+        """The inner planner's termination condition (a Python callable)."""
+        ptc, rec, pdef, checker = self.ptc, self.rec, self.pdef, self.checker
+        budget, clock = self.budget, time.perf_counter
+        next_sample = [sample_s]
+
+        def limits(now: float) -> bool:
+            n = checker.state_checks + checker.segment_checks
+            if n >= budget:
+                self.stopped = self.stopped or "budget"
+                return True
+            if ptc():
+                self.stopped = self.stopped or "time"
+                return True
+            if now >= next_sample[0]:
+                rec.effort.append((now, n))
+                next_sample[0] = now + sample_s
+            return False
+
+        def terminate() -> bool:
+            now = clock() - self.t0
+            if limits(now):
+                return True
+            n = pdef.getSolutionCount()
+            if n != self.seen:
+                self.seen = n
+                self.note_solution(now)
+            return False
+
+        def terminate_cost() -> bool:
+            # RRT*-family planners add their solution to pdef only when solve ends;
+            # their bestCost() shows the first (and each better) solution at once
+            now = clock() - self.t0
+            if limits(now):
+                return True
+            self.note_cost(now)
+            return False
+
+        return terminate_cost if self.best_cost is not None else terminate
+
+    def start(self) -> None:
+        self.t0 = time.perf_counter()
+
+    def finish(self) -> None:
+        """After ``solve``: the run's time and effort, and a solution added as it returned."""
+        rec = self.rec
+        rec.solve_time = time.perf_counter() - self.t0
+        rec.state_checks = self.checker.state_checks
+        rec.segment_checks = self.checker.segment_checks
+        rec.effort.append((rec.solve_time, rec.checks))
+        if self.best_cost is not None:
+            if self.pdef.hasExactSolution():
+                self.note_cost(rec.solve_time)
+        elif self.pdef.getSolutionCount() != self.seen:
+            self.note_solution(rec.solve_time)
+
+
 class FailedPlanner(ob.Planner):
     """Stands in for a planner that could not be constructed: every run is a CRASH
     carrying ``error``, so the benchmark records it and goes on with the others."""
@@ -208,91 +306,27 @@ class InstrumentedPlanner(ob.Planner):
 
     def _solve(self, ptc: ob.PlannerTerminationCondition, rec: RunRecord) -> ob.PlannerStatus:
         pdef = self.getProblemDefinition()
-        opt = pdef.getOptimizationObjective()
-        checker = self.checker
-        clock = time.perf_counter
-        seen = [pdef.getSolutionCount()]
-        # a budget of None never binds: compare against a count no run reaches
-        budget = self.budget_checks if self.budget_checks is not None else 1 << 62
-        sample_s = self.effort_sample_s
-        next_sample = [sample_s]
-        stop = [""]
-
-        def checks() -> int:
-            return checker.state_checks + checker.segment_checks
-
-        def note_solution(now: float) -> None:
-            if not pdef.hasExactSolution():
-                return
-            path = pdef.getSolutionPath()
-            cost = float(path.cost(opt).value()) if opt is not None else float(path.length())
-            rec.improve(now, cost, float(path.length()), checks())
-
         best_cost = getattr(self.inner, "bestCost", None) if not self.is_python else None
         if best_cost is not None and math.isfinite(best_cost().value()):
             # a stale bound kept through clear() (AORRTC does this): watch pdef instead
             best_cost = None
-        is_length = opt is None or "PathLength" in type(opt).__name__
-
-        def limits(now: float) -> bool:
-            """The run's limits, checked once per inner iteration (budget first)."""
-            n = checker.state_checks + checker.segment_checks
-            if n >= budget:
-                stop[0] = stop[0] or "budget"
-                return True
-            if ptc():
-                stop[0] = stop[0] or "time"
-                return True
-            if now >= next_sample[0]:
-                rec.effort.append((now, n))
-                next_sample[0] = now + sample_s
-            return False
-
-        def terminate() -> bool:
-            now = clock() - t0
-            if limits(now):
-                return True
-            n = pdef.getSolutionCount()
-            if n != seen[0]:
-                seen[0] = n
-                note_solution(now)
-            return False
-
-        def terminate_cost() -> bool:
-            # RRT*-family planners add their solution to pdef only when solve ends;
-            # their bestCost() shows the first (and each better) solution at once
-            now = clock() - t0
-            if limits(now):
-                return True
-            c = best_cost().value()
-            if c < math.inf:
-                rec.improve(now, c, c if is_length else math.nan, checks())
-            return False
-
-        inner_ptc = ob.PlannerTerminationCondition(
-            terminate_cost if best_cost is not None else terminate
-        )
-        checker.reset_counters()
-        t0 = clock()
+        watch = _Watch(ptc, rec, pdef, self.checker, best_cost, self.budget_checks)
+        inner_ptc = ob.PlannerTerminationCondition(watch.condition(self.effort_sample_s))
+        self.checker.reset_counters()
+        watch.start()
         try:
             status = self.inner.solve(inner_ptc)
         except Exception:  # a planner must never abort the benchmark
             rec.error = _last_line(traceback.format_exc(limit=3))
             status = ob.PlannerStatus(ob.PlannerStatus.CRASH)
-        rec.solve_time = clock() - t0
-        rec.state_checks = checker.state_checks
-        rec.segment_checks = checker.segment_checks
-        rec.effort.append((rec.solve_time, rec.checks))
-        if best_cost is not None:
-            if pdef.hasExactSolution():
-                c = best_cost().value()
-                if c < math.inf:
-                    rec.improve(rec.solve_time, c, c if is_length else math.nan, rec.checks)
-        elif pdef.getSolutionCount() != seen[0]:  # added as the planner returned
-            note_solution(rec.solve_time)
+        watch.finish()
         if pdef.hasSolution():
             rec.points = _points(pdef.getSolutionPath(), self.dim)
             rec.exact = bool(pdef.hasExactSolution())
+        return self._outcome(rec, status, watch.stopped)
+
+    def _outcome(self, rec: RunRecord, status: Any, stopped: str) -> ob.PlannerStatus:
+        """The run's status, its error text and what stopped it (``rec`` completed)."""
         if not isinstance(status, ob.PlannerStatus):
             rec.error = rec.error or f"solve returned {type(status).__name__}"
             status = ob.PlannerStatus(ob.PlannerStatus.CRASH)
@@ -304,8 +338,8 @@ class InstrumentedPlanner(ob.Planner):
         rec.status = str(status)
         if rec.error is not None:
             rec.stopped_by = "crash"
-        elif stop[0]:
-            rec.stopped_by = stop[0]
+        elif stopped:
+            rec.stopped_by = stopped
         else:
             rec.stopped_by = "first_solution" if rec.exact else "returned"
         return status

@@ -5,6 +5,7 @@ import os
 import sqlite3
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -279,10 +280,11 @@ def test_config_file_and_overrides(tmp_path):
     assert cfg.runs == 7 and cfg.time == 0.5 and cfg.planners == ("RRTConnect", "RRTstar")
     assert cfg.worlds[0].value == 3 and cfg.worlds[0].cylinders == 120
     assert cfg.params == {"RRTstar": {"range": 2.5}}
-    # a written config.json reads back to the same configuration
+    # a written config.json reads back to the same configuration; a relative output folder
+    # in it is its own folder's (config.json moves with the folder it describes)
     j = tmp_path / "config.json"
     j.write_text(json.dumps({"bench": cfg.to_json()}))
-    assert load_config(j) == cfg
+    assert load_config(j) == replace(cfg, out=str(tmp_path / cfg.out))
     with pytest.raises(ConfigError, match="params.BITstar"):
         load_config(p, planners=["RRTConnect"], params={"BITstar": {"x": 1}})
 
