@@ -159,11 +159,85 @@ def _progress_rows(rec: RunRecord, interval: float, horizon: float) -> list[dict
     return rows
 
 
+def _allocate(spec: dict[str, Any], si):
+    """The block's registry entry and planner, parameters applied, named by its label.
+
+    A planner that cannot be constructed is replaced by a :class:`FailedPlanner`, so every
+    run is recorded as a crash with the reason and the sweep goes on.
+    """
+    from ..planners import registry
+
+    base, vparams = split_variant(spec["planner"])
+    entry = registry.resolve(base)
+    params = {**vparams, **(spec.get("params") or {})}
+    try:
+        inner = entry.allocate(si)
+        if params:
+            registry.apply_params(inner, params)
+    except Exception as exc:  # every run of this planner is then a recorded crash
+        inner = FailedPlanner(si, base, f"allocate: {type(exc).__name__}: {exc}")
+    if spec["planner"] != base:
+        inner.setName(spec["planner"])  # the variant's label is its name in the log
+    return entry, inner
+
+
+def _post_run_columns(wrapped, verifier, problem, simplify: bool) -> dict[str, Any]:
+    """Columns measured right after a run: graph size and the exact path checks."""
+    rec = wrapped.record
+    pts = rec.points
+    row: dict[str, Any] = {}
+    states, motions = wrapped.graph_size()
+    row["graph states INTEGER"] = states
+    row["graph motions INTEGER"] = motions
+    row["exact clearance REAL"] = verifier.path_clearance(pts) if pts else None
+    row["exactly valid BOOLEAN"] = verifier.path_valid(pts) if pts else False
+    if simplify and pts and problem.ss.haveSolutionPath():
+        # OMPL simplified the solution in place before this event and wrote its
+        # "simplified ..." columns; ours follow its naming (Planner Arena pairs them)
+        dim = problem.world.dim
+        simple = [tuple(s[i] for i in range(dim)) for s in problem.ss.getSolutionPath().getStates()]
+        row["simplified exact clearance REAL"] = verifier.path_clearance(simple)
+        row["simplified exactly valid BOOLEAN"] = verifier.path_valid(simple)
+    return row
+
+
+def _run_columns(rec: RunRecord, ompl_columns: set[str]) -> dict[str, Any]:
+    """The harness's per-run columns and a Python planner's own statistics."""
+    stats = rec.planner_stats
+    row: dict[str, Any] = {
+        "state checks INTEGER": rec.state_checks,
+        "segment checks INTEGER": rec.segment_checks,
+        # comparable across planners: OMPL's RRT* family checks samples through the motion
+        # validator only (state checks stay near 1), our planners call both
+        "checks INTEGER": rec.state_checks + rec.segment_checks,
+    }
+    exact = rec.exact
+    row["first solution time REAL"] = (
+        stats.get("first_solution_time", rec.first_solution_time) if exact else None
+    )
+    row["first solution length REAL"] = (
+        stats.get("first_solution_length", rec.first_solution_length) if exact else None
+    )
+    row["first solution checks INTEGER"] = (
+        rec.event_checks[0] if exact and rec.event_checks else None
+    )
+    for key, value in sorted(stats.items()):
+        if key in _HANDLED_STATS or isinstance(value, str):
+            continue
+        col = _column(key, value)
+        if col in ompl_columns:  # never overwrite what OMPL measured itself
+            col = "planner " + col
+        row[col] = value
+    row["crashed BOOLEAN"] = rec.error is not None
+    row["stopped by VARCHAR(16)"] = rec.stopped_by or "crash"
+    row["error VARCHAR(256)"] = (rec.error or "")[:256]
+    return row
+
+
 def run_shard(spec: dict[str, Any]) -> None:
     """Run the block described by ``spec`` (see ``blocks.block_spec``) and save its log."""
     from ompl import tools as ot
 
-    from ..planners import registry
     from .ompl_setup import build_problem, quiet_ompl
 
     quiet_ompl("error")
@@ -174,17 +248,7 @@ def run_shard(spec: dict[str, Any]) -> None:
     world = world_from_dict(spec["world"], name=spec["experiment"])
     problem = build_problem(world, checker=spec["checker"], goal_tolerance=spec["goal_tolerance"])
     verifier = ExactChecker(world)  # independent counts: never pollutes the planner's effort
-    base, vparams = split_variant(spec["planner"])
-    entry = registry.resolve(base)
-    params = {**vparams, **(spec.get("params") or {})}
-    try:
-        inner = entry.allocate(problem.si)
-        if params:
-            registry.apply_params(inner, params)
-    except Exception as exc:  # every run of this planner is then a recorded crash
-        inner = FailedPlanner(problem.si, base, f"allocate: {type(exc).__name__}: {exc}")
-    if spec["planner"] != base:
-        inner.setName(spec["planner"])  # the variant's label is its name in the log
+    entry, inner = _allocate(spec, problem.si)
     wrapped = InstrumentedPlanner(
         problem.si,
         inner,
@@ -206,26 +270,7 @@ def run_shard(spec: dict[str, Any]) -> None:
         try:
             wrapped.collect()
             rec = wrapped.record
-            pts = rec.points
-            row: dict[str, Any] = {}
-            states, motions = wrapped.graph_size()
-            row["graph states INTEGER"] = states
-            row["graph motions INTEGER"] = motions
-            if pts:
-                row["exact clearance REAL"] = verifier.path_clearance(pts)
-                row["exactly valid BOOLEAN"] = verifier.path_valid(pts)
-            else:
-                row["exact clearance REAL"] = None
-                row["exactly valid BOOLEAN"] = False
-            if spec["simplify"] and pts and problem.ss.haveSolutionPath():
-                # OMPL simplified the solution in place before this event and wrote its
-                # "simplified ..." columns; ours follow its naming (Planner Arena pairs them)
-                simple = [
-                    tuple(s[i] for i in range(world.dim))
-                    for s in problem.ss.getSolutionPath().getStates()
-                ]
-                row["simplified exact clearance REAL"] = verifier.path_clearance(simple)
-                row["simplified exactly valid BOOLEAN"] = verifier.path_valid(simple)
+            row = _post_run_columns(wrapped, verifier, problem, bool(spec["simplify"]))
             records.append(rec)
             extra.append(row)
         except Exception as exc:  # pragma: no cover - defensive
@@ -253,31 +298,7 @@ def run_shard(spec: dict[str, Any]) -> None:
     for j, run in enumerate(runs):
         rec = records[j] if j < len(records) else RunRecord(error="no record")
         row = extra[j] if j < len(extra) else {}
-        stats = rec.planner_stats
-        row["state checks INTEGER"] = rec.state_checks
-        row["segment checks INTEGER"] = rec.segment_checks
-        # comparable across planners: OMPL's RRT* family checks samples through the motion
-        # validator only (state checks stay near 1), our planners call both
-        row["checks INTEGER"] = rec.state_checks + rec.segment_checks
-        fst = stats.get("first_solution_time", rec.first_solution_time)
-        fsl = stats.get("first_solution_length", rec.first_solution_length)
-        if not rec.exact:
-            fst = fsl = None
-        row["first solution time REAL"] = fst
-        row["first solution length REAL"] = fsl
-        first_checks = rec.event_checks[0] if rec.exact and rec.event_checks else None
-        row["first solution checks INTEGER"] = first_checks
-        ompl_columns = set(run.to_dict())
-        for key, value in sorted(stats.items()):
-            if key in _HANDLED_STATS or isinstance(value, str):
-                continue
-            col = _column(key, value)
-            if col in ompl_columns:  # never overwrite what OMPL measured itself
-                col = "planner " + col
-            row[col] = value
-        row["crashed BOOLEAN"] = rec.error is not None
-        row["stopped by VARCHAR(16)"] = rec.stopped_by or "crash"
-        row["error VARCHAR(256)"] = (rec.error or "")[:256]
+        row.update(_run_columns(rec, set(run.to_dict())))
         for key, value in row.items():
             run[key] = _fmt(value)
     pe.common["language"] = entry.language_text
