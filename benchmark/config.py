@@ -258,12 +258,26 @@ class BenchConfig:
         return "local"
 
     def validate(self) -> None:
+        """Raise :class:`ConfigError` naming the first bad key."""
         if not self.planners:
             raise ConfigError("planners: at least one planner is needed")
         if len(set(self.planners)) != len(self.planners):
             raise ConfigError("planners: a planner is listed twice")
-        if not (_is_int(self.runs) and self.runs > 0):
-            raise ConfigError(f"runs: must be a positive integer, got {self.runs!r}")
+        self._validate_numbers()
+        self._validate_engine()
+        if self.checker not in ("exact", "fcl"):
+            raise ConfigError(f"checker: must be 'exact' or 'fcl', got {self.checker!r}")
+        if not self.worlds:
+            raise ConfigError("worlds: at least one world is needed")
+        for name in self.params:
+            if name not in self.planners:
+                raise ConfigError(f"params.{name}: planner {name!r} is not in planners")
+
+    def _validate_numbers(self) -> None:
+        for key in ("runs", "workers", "runs_per_shard"):
+            v = getattr(self, key)
+            if not (_is_int(v) and v > 0):
+                raise ConfigError(f"{key}: must be a positive integer, got {v!r}")
         for key in ("time", "goal_tolerance", "memory_mb", "progress_interval"):
             v = getattr(self, key)
             if not (_is_number(v) and math.isfinite(v) and v > 0):
@@ -278,11 +292,10 @@ class BenchConfig:
         b = self.budget_checks
         if b is not None and not (_is_int(b) and 0 < b <= MAX_SEED):
             raise ConfigError(f"budget_checks: must be a positive integer, got {b!r}")
-        if not (_is_int(self.workers) and self.workers > 0):
-            raise ConfigError(f"workers: must be a positive integer, got {self.workers!r}")
-        rps = self.runs_per_shard
-        if isinstance(rps, bool) or not (isinstance(rps, int) and rps > 0):
-            raise ConfigError(f"runs_per_shard: must be a positive integer, got {rps!r}")
+        if not (_is_int(self.seed) and 0 <= self.seed <= MAX_SEED):
+            raise ConfigError(f"seed: must be an integer in [0, 2^64 - 1], got {self.seed!r}")
+
+    def _validate_engine(self) -> None:
         given = [k for k in ("scheduler", "scheduler_file", "cluster") if getattr(self, k)]
         if len(given) > 1:
             raise ConfigError(f"{given[1]}: give only one of scheduler, scheduler_file, cluster")
@@ -294,15 +307,6 @@ class BenchConfig:
             raise ConfigError(f"scheduler_file: must be a file path, got {self.scheduler_file!r}")
         if self.cluster is not None:
             validate_cluster(self.cluster)
-        if not (_is_int(self.seed) and 0 <= self.seed <= MAX_SEED):
-            raise ConfigError(f"seed: must be an integer in [0, 2^64 - 1], got {self.seed!r}")
-        if self.checker not in ("exact", "fcl"):
-            raise ConfigError(f"checker: must be 'exact' or 'fcl', got {self.checker!r}")
-        if not self.worlds:
-            raise ConfigError("worlds: at least one world is needed")
-        for name in self.params:
-            if name not in self.planners:
-                raise ConfigError(f"params.{name}: planner {name!r} is not in planners")
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
@@ -380,6 +384,37 @@ def _world_specs_from(
     return tuple(specs)
 
 
+def _table_of_tables(data: dict[str, Any], key: str) -> dict[str, dict[str, Any]]:
+    """``[key.Name]`` tables (``params``, ``sweep``) as plain dicts."""
+    value = data[key]
+    if not isinstance(value, dict) or not all(isinstance(v, dict) for v in value.values()):
+        raise ConfigError(f"{key}: must be a table of tables ([{key}.PlannerName])")
+    return {k: dict(v) for k, v in value.items()}
+
+
+def _engine_from(out: dict[str, Any], data: dict[str, Any], base: Path) -> None:
+    """The engine keys of a file, checked; a relative scheduler file is the file's."""
+    if data.get("cluster") is not None:
+        out["cluster"] = validate_cluster(data["cluster"])
+    for key in ("scheduler", "scheduler_file"):
+        if key in out and not isinstance(out[key], str):
+            raise ConfigError(f"{key}: must be a string, got {out[key]!r}")
+    if "scheduler" in out:
+        out["scheduler"] = validate_scheduler(out["scheduler"])
+    if "scheduler_file" in out and not Path(out["scheduler_file"]).is_absolute():
+        out["scheduler_file"] = str(base / out["scheduler_file"])
+
+
+def _check_scalar_types(out: dict[str, Any]) -> None:
+    for key in ("runs", "workers", "seed", "runs_per_shard"):
+        if key in out and not _is_int(out[key]):
+            raise ConfigError(f"{key}: must be an integer, got {out[key]!r}")
+    if "simplify" in out and not isinstance(out["simplify"], bool):
+        raise ConfigError("simplify: must be true or false")
+    if "out" in out and not isinstance(out["out"], str):
+        raise ConfigError("out: must be a string")
+
+
 def _from_mapping(data: dict[str, Any], base: Path) -> dict[str, Any]:
     written = "bench" in data and isinstance(data["bench"], dict) and "planners" not in data
     if written:
@@ -403,61 +438,34 @@ def _from_mapping(data: dict[str, Any], base: Path) -> dict[str, Any]:
         out["worlds"] = _world_specs_from(
             data.get("worlds"), data.get("seeds"), data.get("cylinders"), data.get("dim"), base
         )
-    if "params" in data:
-        params = data["params"]
-        if not isinstance(params, dict) or not all(isinstance(v, dict) for v in params.values()):
-            raise ConfigError("params: must be a table of tables ([params.PlannerName])")
-        out["params"] = {k: dict(v) for k, v in params.items()}
-    if "sweep" in data:
-        sweep = data["sweep"]
-        if not isinstance(sweep, dict) or not all(isinstance(v, dict) for v in sweep.values()):
-            raise ConfigError("sweep: must be a table of tables ([sweep.PlannerName])")
-        out["sweep"] = {k: dict(v) for k, v in sweep.items()}
-    if data.get("cluster") is not None:
-        out["cluster"] = validate_cluster(data["cluster"])
-    for key in ("scheduler", "scheduler_file"):
-        if key in out and not isinstance(out[key], str):
-            raise ConfigError(f"{key}: must be a string, got {out[key]!r}")
-    if "scheduler" in out:
-        out["scheduler"] = validate_scheduler(out["scheduler"])
-    if "scheduler_file" in out and not Path(out["scheduler_file"]).is_absolute():
-        out["scheduler_file"] = str(base / out["scheduler_file"])
-    for key, typ in (("runs", int), ("workers", int), ("seed", int), ("runs_per_shard", int)):
-        if key in out and (isinstance(out[key], bool) or not isinstance(out[key], typ)):
-            raise ConfigError(f"{key}: must be an integer, got {out[key]!r}")
-    if "simplify" in out and not isinstance(out["simplify"], bool):
-        raise ConfigError("simplify: must be true or false")
-    if "out" in out and not isinstance(out["out"], str):
-        raise ConfigError("out: must be a string")
+    for key in ("params", "sweep"):
+        if key in data:
+            out[key] = _table_of_tables(data, key)
+    _engine_from(out, data, base)
+    _check_scalar_types(out)
     if written and "out" in out and not Path(out["out"]).is_absolute():
         # a config.json names its own folder relatively (the folder can be moved)
         out["out"] = str(base / out["out"])
     return out
 
 
-def load_config(path: str | Path | None = None, **overrides: Any) -> BenchConfig:
-    """Read a TOML/JSON config (optional), apply non-None ``overrides``, validate.
+def _read_file(path: str | Path) -> dict[str, Any]:
+    """The fields of a TOML or JSON config file (errors name the file)."""
+    p = Path(path)
+    try:
+        raw = p.read_bytes()
+    except OSError as exc:
+        raise ConfigError(f"config: cannot read {p}: {exc.strerror or exc}") from None
+    try:
+        data = json.loads(raw) if p.suffix == ".json" else tomllib.loads(raw.decode("utf-8"))
+    except (json.JSONDecodeError, tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"config: {p} is malformed ({exc})") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"config: {p} must hold a table/object")
+    return _from_mapping(data, p.parent)
 
-    ``overrides`` use the same keys as the file (``worlds``/``seeds``/``cylinders``/``dim``
-    given together replace the file's worlds).
-    """
-    fields: dict[str, Any] = {}
-    if path is not None:
-        p = Path(path)
-        try:
-            raw = p.read_bytes()
-        except OSError as exc:
-            raise ConfigError(f"config: cannot read {p}: {exc.strerror or exc}") from None
-        try:
-            if p.suffix == ".json":
-                data = json.loads(raw)
-            else:
-                data = tomllib.loads(raw.decode("utf-8"))
-        except (json.JSONDecodeError, tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-            raise ConfigError(f"config: {p} is malformed ({exc})") from None
-        if not isinstance(data, dict):
-            raise ConfigError(f"config: {p} must hold a table/object")
-        fields.update(_from_mapping(data, p.parent))
+
+def _override_worlds(fields: dict[str, Any], overrides: dict[str, Any]) -> None:
     world_keys = {k: overrides.pop(k, None) for k in ("worlds", "seeds", "cylinders", "dim")}
     if world_keys["worlds"] or world_keys["seeds"]:
         fields["worlds"] = _world_specs_from(
@@ -467,10 +475,14 @@ def load_config(path: str | Path | None = None, **overrides: Any) -> BenchConfig
             world_keys["dim"],
             Path.cwd(),
         )
-    else:
-        for key in ("cylinders", "dim"):
-            if world_keys[key] is not None:
-                raise ConfigError(f"{key}: needs seeds (it applies to generated worlds only)")
+        return
+    for key in ("cylinders", "dim"):
+        if world_keys[key] is not None:
+            raise ConfigError(f"{key}: needs seeds (it applies to generated worlds only)")
+
+
+def _expand_planners(fields: dict[str, Any], overrides: dict[str, Any]) -> None:
+    """Variants and ``[sweep]`` grids into one label per configuration."""
     sweep = fields.pop("sweep", None)
     if overrides.get("planners") is not None:
         fields["planners"], sweep = overrides.pop("planners"), None
@@ -479,6 +491,17 @@ def load_config(path: str | Path | None = None, **overrides: Any) -> BenchConfig
             fields["planners"] = expand_variants(fields.get("planners", ()), sweep)
         except VariantError as exc:
             raise ConfigError(str(exc)) from None
+
+
+def load_config(path: str | Path | None = None, **overrides: Any) -> BenchConfig:
+    """Read a TOML/JSON config (optional), apply non-None ``overrides``, validate.
+
+    ``overrides`` use the same keys as the file (``worlds``/``seeds``/``cylinders``/``dim``
+    given together replace the file's worlds).
+    """
+    fields: dict[str, Any] = _read_file(path) if path is not None else {}
+    _override_worlds(fields, overrides)
+    _expand_planners(fields, overrides)
     if any(overrides.get(k) is not None for k in ENGINE_KEYS):
         # an engine chosen on the command line replaces the file's (e.g. --workers 4 runs
         # locally a sweep whose config.json was written on a cluster)
