@@ -425,21 +425,7 @@ def _extra_section(doc, out: Path, name: str, info: dict) -> list[Ratio]:
     return ratios
 
 
-def write_index(out: str | Path, *, embed_images: bool = True) -> Path:
-    """Compose the index from the files of a ``uavbench run`` output folder.
-
-    ``embed_images``: ``index.html`` carries every figure inline (one file to send), or
-    links the PNGs in the folder (small; the folder moves as a whole).
-    """
-    out = Path(out).resolve()
-    compared: list[Ratio] = []
-    status = _load(out / "pipeline.json") or {}
-    stages = status.get("stages", [])
-    bench = out / (status.get("bench_out") or "bench")  # relative to out (absolute kept)
-    db = bench / "benchmark.db"
-    config = _load(bench / "config.json")
-    doc = Report("uavbench: dense-cylinder UAV planning, trajectory and tracking")
-
+def _stages_section(doc, stages: list[dict]) -> None:
     doc.h("What ran")
     doc.table(
         ["stage", "status", "seconds", "note"],
@@ -453,51 +439,59 @@ def write_index(out: str | Path, *, embed_images: bool = True) -> Path:
             + ". Everything below comes from the stages that did."
         )
 
-    runs = main_runs = None
-    traj = None
-    if db.exists():
-        runs = load_runs(db)
-        experiment = status.get("experiment") or runs["experiment"].iloc[0]
-        r = main_runs = runs[runs["experiment"] == experiment]
-        planners = planner_order(r)
-        doc.h(f"Benchmark on {experiment}")
-        doc.p(methods_paragraph(config, r))
-        row = r.iloc[0]
-        doc.p(
-            f"Straight line {float(row.get('straight_line', math.nan)):.2f} m; best path any "
-            f"planner found {float(row['best_known']):.2f} m. Full statistical report: "
-            f"{_report_links((bench / 'report' / 'report.md').relative_to(out))}, "
-            f"database `{db.relative_to(out)}` (opens in Planner Arena)."
-        )
-        doc.table(SUMMARY_HEADER, summary_rows(r, planners))
-        doc.p(ENDINGS_NOTE)
-        doc.table(ENDINGS_HEADER, endings_rows(r, planners))
-        _equal_effort_table(doc, db, r, planners)
-        slug = "".join(ch if ch.isalnum() else "_" for ch in experiment)
-        for name, caption in (
-            ("success", "Success rate with Wilson 95 % intervals"),
-            ("time", "Time to first solution (failed runs censored at the limit)"),
-            ("length", "Final path length"),
-            ("cost", "Median best cost over time (95 % band) and fraction solved"),
-            ("cost_effort", "Median best cost against collision checks (95 % band)"),
-            ("effort", "Hardware-independent effort per run"),
-            ("sampling", "Samples, tree nodes and path points (paper Fig. 9)"),
-        ):
-            png = bench / "report" / f"{name}_{slug}.png"
-            if png.exists():
-                doc.image(png, caption)
-        doc.h("Pairwise comparisons: final length", 3)
-        doc.table(["planner"] + planners, comparison_table(r, planners, "length"))
-        ratios = paper_rows_3d(r)
-        compared += [x for x in ratios if isinstance(x, Ratio)]
-        if ratios:
-            doc.h("Beside the paper (3-D, Tables 2 and 3)", 3)
-            doc.p(
-                "Ratios only: the paper's map, start and goal are not ours and its code ran "
-                "in MATLAB on unknown hardware. Our times are Python planners' wall times."
-            )
-            doc.table(PAPER_HEADER, _cells(ratios))
 
+def _benchmark_section(doc, out: Path, bench: Path, status: dict, config) -> tuple:
+    """The main sweep's section: (its runs or None, the ratios put beside the paper's)."""
+    db = bench / "benchmark.db"
+    compared: list[Ratio] = []
+    main_runs = None
+    if not db.exists():
+        return None, compared
+    runs = load_runs(db)
+    experiment = status.get("experiment") or runs["experiment"].iloc[0]
+    r = main_runs = runs[runs["experiment"] == experiment]
+    planners = planner_order(r)
+    doc.h(f"Benchmark on {experiment}")
+    doc.p(methods_paragraph(config, r))
+    row = r.iloc[0]
+    doc.p(
+        f"Straight line {float(row.get('straight_line', math.nan)):.2f} m; best path any "
+        f"planner found {float(row['best_known']):.2f} m. Full statistical report: "
+        f"{_report_links((bench / 'report' / 'report.md').relative_to(out))}, "
+        f"database `{db.relative_to(out)}` (opens in Planner Arena)."
+    )
+    doc.table(SUMMARY_HEADER, summary_rows(r, planners))
+    doc.p(ENDINGS_NOTE)
+    doc.table(ENDINGS_HEADER, endings_rows(r, planners))
+    _equal_effort_table(doc, db, r, planners)
+    slug = "".join(ch if ch.isalnum() else "_" for ch in experiment)
+    for name, caption in (
+        ("success", "Success rate with Wilson 95 % intervals"),
+        ("time", "Time to first solution (failed runs censored at the limit)"),
+        ("length", "Final path length"),
+        ("cost", "Median best cost over time (95 % band) and fraction solved"),
+        ("cost_effort", "Median best cost against collision checks (95 % band)"),
+        ("effort", "Hardware-independent effort per run"),
+        ("sampling", "Samples, tree nodes and path points (paper Fig. 9)"),
+    ):
+        png = bench / "report" / f"{name}_{slug}.png"
+        if png.exists():
+            doc.image(png, caption)
+    doc.h("Pairwise comparisons: final length", 3)
+    doc.table(["planner"] + planners, comparison_table(r, planners, "length"))
+    ratios = paper_rows_3d(r)
+    compared += [x for x in ratios if isinstance(x, Ratio)]
+    if ratios:
+        doc.h("Beside the paper (3-D, Tables 2 and 3)", 3)
+        doc.p(
+            "Ratios only: the paper's map, start and goal are not ours and its code ran "
+            "in MATLAB on unknown hardware. Our times are Python planners' wall times."
+        )
+        doc.table(PAPER_HEADER, _cells(ratios))
+    return main_runs, compared
+
+
+def _winner_section(doc, out: Path) -> None:
     path = _load(out / "path.json")
     if path:
         doc.h("Winner")
@@ -514,6 +508,8 @@ def write_index(out: str | Path, *, embed_images: bool = True) -> Path:
         )
         _illustrations(doc, out / "illustrate")
 
+
+def _trajectory_section(doc, out: Path) -> dict | None:
     traj = _load(out / "trajectory" / "traj.json")
     if traj:
         doc.h("Trajectory")
@@ -548,7 +544,11 @@ def write_index(out: str | Path, *, embed_images: bool = True) -> Path:
                 "Trajectory: positions and yaw with control points, the 3-D view, "
                 "and the derivatives (paper Figs. 10–12)",
             )
+    return traj
 
+
+def _tracking_section(doc, out: Path) -> list[dict]:
+    """The flights' table and figures; returns every flight's metrics."""
     tdir = out / "tracking"
     tracking: list[dict] = []  # every flight's metrics, also for the differences below
     if tdir.exists():
@@ -623,11 +623,28 @@ def write_index(out: str | Path, *, embed_images: bool = True) -> Path:
             )
             for png, cap in images:
                 doc.image(png, cap)
+    return tracking
 
+
+def write_index(out: str | Path, *, embed_images: bool = True) -> Path:
+    """Compose the index from the files of a ``uavbench run`` output folder.
+
+    ``embed_images``: ``index.html`` carries every figure inline (one file to send), or
+    links the PNGs in the folder (small; the folder moves as a whole).
+    """
+    out = Path(out).resolve()
+    status = _load(out / "pipeline.json") or {}
+    bench = out / (status.get("bench_out") or "bench")  # relative to out (absolute kept)
+    config = _load(bench / "config.json")
+    doc = Report("uavbench: dense-cylinder UAV planning, trajectory and tracking")
+    _stages_section(doc, status.get("stages", []))
+    main_runs, compared = _benchmark_section(doc, out, bench, status, config)
+    _winner_section(doc, out)
+    traj = _trajectory_section(doc, out)
+    tracking = _tracking_section(doc, out)
     for name, info in (status.get("extras") or {}).items():
         if info:
             compared += _extra_section(doc, out, name, info)
-
     diffs = _differences(compared, main_runs, traj, tracking)
     if diffs:
         doc.h("Where our results differ from the paper's")
