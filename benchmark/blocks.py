@@ -214,85 +214,100 @@ _PER_PLANNER = re.compile(r"(\d+) runs per planner")
 _PROP = re.compile(r"\S.* [A-Z]+(?:\(\d+\))?")
 
 
-def parse_log(text: str) -> OmplLog:
-    """Parse and check an OMPL benchmark log; raises :class:`LogError` naming the line."""
-    lines = text.split("\n")
-    if lines and lines[-1] == "":
+class _LogReader:
+    """Line-by-line reader of an OMPL log; every check names the line it failed on."""
+
+    def __init__(self, text: str) -> None:
+        lines = text.split("\n")
+        if not lines or lines[-1] != "":
+            raise LogError("the log does not end with a newline (truncated)")
         lines.pop()
-    else:
-        raise LogError("the log does not end with a newline (truncated)")
-    pos = 0
+        self.lines = lines
+        self.pos = 0
 
-    def take(what: str) -> str:
-        nonlocal pos
-        if pos >= len(lines):
-            raise LogError(f"line {pos + 1}: ended before {what} (truncated)")
-        pos += 1
-        return lines[pos - 1]
+    def take(self, what: str) -> str:
+        if self.pos >= len(self.lines):
+            raise LogError(f"line {self.pos + 1}: ended before {what} (truncated)")
+        self.pos += 1
+        return self.lines[self.pos - 1]
 
-    def count(kind: str) -> int:
-        ln = take(f"the {kind} count")
+    def count(self, kind: str) -> int:
+        ln = self.take(f"the {kind} count")
         m = _COUNT[kind].fullmatch(ln)
         if not m:
             want = _COUNT[kind].pattern.replace("(\\d+)", "<n>")
-            raise LogError(f"line {pos}: expected '{want}', got {ln[:60]!r}")
+            raise LogError(f"line {self.pos}: expected '{want}', got {ln[:60]!r}")
         return int(m.group(1))
 
-    if not lines or not lines[0].startswith("OMPL version"):
-        raise LogError("line 1: not an OMPL benchmark log")
-    k = next((i for i, ln in enumerate(lines) if _COUNT["planners"].fullmatch(ln)), None)
-    if k is None:
-        raise LogError("no planner count line (truncated header)")
-    header = lines[:k]
-    if not any(ln.startswith("Experiment ") for ln in header):
-        raise LogError("header: no 'Experiment <name>' line")
-    if not any(_TOTAL.fullmatch(ln) for ln in header):
-        raise LogError("header: no 'seconds spent to collect the data' line")
-    pos = k
-    planners = []
-    for _ in range(count("planners")):
-        name = take("a planner name")
+    def header(self) -> list[str]:
+        lines = self.lines
+        if not lines or not lines[0].startswith("OMPL version"):
+            raise LogError("line 1: not an OMPL benchmark log")
+        k = next((i for i, ln in enumerate(lines) if _COUNT["planners"].fullmatch(ln)), None)
+        if k is None:
+            raise LogError("no planner count line (truncated header)")
+        header = lines[:k]
+        if not any(ln.startswith("Experiment ") for ln in header):
+            raise LogError("header: no 'Experiment <name>' line")
+        if not any(_TOTAL.fullmatch(ln) for ln in header):
+            raise LogError("header: no 'seconds spent to collect the data' line")
+        self.pos = k
+        return header
+
+    def section(self) -> PlannerSection:
+        name = self.take("a planner name")
         if not name or _COUNT["common"].fullmatch(name):
-            raise LogError(f"line {pos}: expected a planner name, got {name!r}")
-        common = [take("a common property") for _ in range(count("common"))]
-        props = [take("a run property name") for _ in range(count("props"))]
+            raise LogError(f"line {self.pos}: expected a planner name, got {name!r}")
+        common = [self.take("a common property") for _ in range(self.count("common"))]
+        props = [self.take("a run property name") for _ in range(self.count("props"))]
         for i, p in enumerate(props):
             if not _PROP.fullmatch(p):
-                raise LogError(f"line {pos - len(props) + i + 1}: bad property name {p!r}")
+                raise LogError(f"line {self.pos - len(props) + i + 1}: bad property name {p!r}")
         runs = []
-        for _ in range(count("runs")):
-            ln = take("a run")
-            values = ln.split("; ")
+        for _ in range(self.count("runs")):
+            values = self.take("a run").split("; ")
             if values[-1] != "" or len(values) - 1 != len(props):
                 raise LogError(
-                    f"line {pos}: a run row with {len(values) - 1} values, expected {len(props)}"
+                    f"line {self.pos}: a run row with {len(values) - 1} values, "
+                    f"expected {len(props)}"
                 )
             runs.append(values[:-1])
         section = PlannerSection(name, common, props, runs)
-        nxt = take("'.' or the progress properties")
-        if nxt != ".":
-            pos -= 1
-            section.progress_props = [take("a progress property") for _ in range(count("progress"))]
-            n = count("runs")
-            if n != len(runs):
-                raise LogError(f"line {pos}: progress of {n} runs, expected {len(runs)}")
-            width = len(section.progress_props)
-            for _ in range(n):
-                ln = take("a progress row")
-                samples = []
-                for chunk in ln.split(";")[:-1] if ln else []:
-                    vals = chunk.split(",")
-                    if vals[-1] != "" or len(vals) - 1 != width:
-                        raise LogError(f"line {pos}: a progress sample of the wrong width")
-                    samples.append(vals[:-1])
-                if ln and not ln.endswith(";"):
-                    raise LogError(f"line {pos}: a progress row is cut short")
-                section.progress.append(samples)
-            if take("'.'") != ".":
-                raise LogError(f"line {pos}: expected '.' after the progress rows")
-        planners.append(section)
-    if pos != len(lines):
-        raise LogError(f"line {pos + 1}: unexpected text after the last planner")
+        if self.take("'.' or the progress properties") != ".":
+            self.pos -= 1
+            self.progress(section)
+        return section
+
+    def progress(self, section: PlannerSection) -> None:
+        section.progress_props = [
+            self.take("a progress property") for _ in range(self.count("progress"))
+        ]
+        n = self.count("runs")
+        if n != len(section.runs):
+            raise LogError(f"line {self.pos}: progress of {n} runs, expected {len(section.runs)}")
+        width = len(section.progress_props)
+        for _ in range(n):
+            ln = self.take("a progress row")
+            samples = []
+            for chunk in ln.split(";")[:-1] if ln else []:
+                vals = chunk.split(",")
+                if vals[-1] != "" or len(vals) - 1 != width:
+                    raise LogError(f"line {self.pos}: a progress sample of the wrong width")
+                samples.append(vals[:-1])
+            if ln and not ln.endswith(";"):
+                raise LogError(f"line {self.pos}: a progress row is cut short")
+            section.progress.append(samples)
+        if self.take("'.'") != ".":
+            raise LogError(f"line {self.pos}: expected '.' after the progress rows")
+
+
+def parse_log(text: str) -> OmplLog:
+    """Parse and check an OMPL benchmark log; raises :class:`LogError` naming the line."""
+    reader = _LogReader(text)
+    header = reader.header()
+    planners = [reader.section() for _ in range(reader.count("planners"))]
+    if reader.pos != len(reader.lines):
+        raise LogError(f"line {reader.pos + 1}: unexpected text after the last planner")
     return OmplLog(header, planners)
 
 

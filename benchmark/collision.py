@@ -294,7 +294,7 @@ class ExactChecker(_Counted):
         """
         raise NotImplementedError  # pragma: no cover - always shadowed in __init__
 
-    def _make_is_valid(self):
+    def _make_is_valid(self):  # noqa: C901 (one flat closure per call: measured faster)
         """Build the state check as a closure: constants in cells, not attribute loads.
 
         Measured on ``dense250`` through OMPL: ~0.1 us faster per call than the same
@@ -391,7 +391,7 @@ class ExactChecker(_Counted):
         """
         raise NotImplementedError  # pragma: no cover - always shadowed in __init__
 
-    def _make_segment_valid(self):
+    def _make_segment_valid(self):  # noqa: C901 (a hot closure, inlined on purpose)
         lx, ly = self._lo[0], self._lo[1]
         hx, hy = self._hi[0], self._hi[1]
         three_d = self.dim == 3
@@ -408,7 +408,7 @@ class ExactChecker(_Counted):
         walk = self._walk_cells
         me = self
 
-        def segment_valid(a, b) -> bool:
+        def segment_valid(a, b) -> bool:  # noqa: C901 (the per-segment hot path)
             me.segment_checks += 1
             ax = a[0]
             ay = a[1]

@@ -51,6 +51,125 @@ from .tables import (
 __all__ = ["Report", "compact_png", "load_progress", "load_runs", "write_report"]
 
 
+def _experiment_section(
+    rep: Report,
+    out: Path,
+    name: str,
+    r: pd.DataFrame,
+    tables: pd.DataFrame,
+    planners: list[str],
+    progress: pd.DataFrame,
+    effort_n: int | None,
+) -> None:
+    """One experiment's (or the pooled) section: tables, figures, pairwise comparisons.
+
+    ``r`` holds the runs as they ended (figures); ``tables`` the runs the tables compare
+    (the same, or at equal effort).
+    """
+    effort_axis = has_effort_progress(progress)
+    slug = "".join(ch if ch.isalnum() else "_" for ch in name)
+    rt = tables if name == "pooled" else tables[tables["experiment"] == name]
+    plist = [p for p in planners if (r["planner"] == p).any()]
+    rep.h(f"Experiment: {name}" if name != "pooled" else "All experiments pooled")
+    if name != "pooled":
+        row = r.iloc[0]
+        straight = row.get("straight_line", math.nan)
+        budget = row.get("budget_checks", math.nan)
+        limit = (
+            f"a budget of {int(budget)} collision checks per run (time cap "
+            f"{float(row['timelimit']):g} s)"
+            if pd.notna(budget)
+            else f"{float(row['timelimit']):g} s per run"
+        )
+        rep.p(
+            f"{len(plist)} planners, {len(r) // max(len(plist), 1)} runs each, "
+            f"{limit}. Straight line {straight:.2f} m; "
+            f"best path found by any planner {float(row['best_known']):.2f} m."
+        )
+    else:
+        rep.p("Lengths pooled relative to each world's best known path.")
+    if effort_n is not None:
+        rep.p(f"Table at equal effort: every run as it stood after {effort_n} checks.")
+    rep.table(SUMMARY_HEADER, summary_rows(rt, plist))
+    rep.image(fig_success(r, plist, out / f"success_{slug}.png", name), "Success rate")
+    rep.image(
+        fig_box(
+            r,
+            plist,
+            "t_first",
+            out / f"time_{slug}.png",
+            f"{name}: time to first solution (× = failed, censored at the limit)",
+            "seconds",
+            log=True,
+            censor_at=float(r["timelimit"].max()),
+        ),
+        "Time to first solution",
+    )
+    col = "rel_best" if name == "pooled" else "length"
+    rep.image(
+        fig_box(
+            r,
+            plist,
+            col,
+            out / f"length_{slug}.png",
+            f"{name}: final path length (× = failed)",
+            "length / best known" if name == "pooled" else "metres",
+            log=False,
+            censor_at=None,
+        ),
+        "Final path length",
+    )
+    rep.image(
+        fig_ecdf(r, plist, out / f"ecdf_{slug}.png", f"{name}: ECDF of time to first solution"),
+        "Fraction of runs solved over time",
+    )
+    if len(progress):
+        rep.image(
+            fig_cost_time(
+                r,
+                progress,
+                plist,
+                out / f"cost_{slug}.png",
+                f"{name}: median best cost over time (95 % band)",
+                relative=name == "pooled",
+            ),
+            "Median best cost over time and fraction solved",
+        )
+    if effort_axis:
+        rep.image(
+            fig_cost_time(
+                r,
+                progress,
+                plist,
+                out / f"cost_effort_{slug}.png",
+                f"{name}: median best cost against collision checks (95 % band)",
+                relative=name == "pooled",
+                axis="checks",
+            ),
+            "Median best cost against effort (collision checks) and fraction solved",
+        )
+    eff = fig_effort(r, plist, out / f"effort_{slug}.png", f"{name}: effort per run")
+    if eff:
+        rep.image(eff, "Hardware-independent effort per run")
+    samp = fig_sampling(
+        r,
+        plist,
+        out / f"sampling_{slug}.png",
+        f"{name}: samples, tree nodes and path points (paper Fig. 9)",
+    )
+    if samp:
+        rep.image(samp, "Sampling utilisation")
+    at = f" (at {effort_n} checks)" if effort_n is not None else ""
+    rep.h(f"Pairwise comparisons: time to first solution{at}", 3)
+    rep.p("Row vs column; failures count as +inf.")
+    rep.table(["planner"] + plist, comparison_table(rt, plist, "t_first"))
+    rep.h(f"Pairwise comparisons: final length{at}", 3)
+    rep.table(
+        ["planner"] + plist,
+        comparison_table(rt, plist, "rel_best" if name == "pooled" else "length"),
+    )
+
+
 def write_report(
     db: str | os.PathLike,
     out_dir: str | os.PathLike,
@@ -110,109 +229,8 @@ def write_report(
     scopes = [(e, runs[runs["experiment"] == e]) for e in experiments]
     if len(experiments) > 1:
         scopes.append(("pooled", runs))
-    effort_axis = has_effort_progress(progress)
     for name, r in scopes:
-        slug = "".join(ch if ch.isalnum() else "_" for ch in name)
-        rt = tables if name == "pooled" else tables[tables["experiment"] == name]
-        plist = [p for p in planners if (r["planner"] == p).any()]
-        rep.h(f"Experiment: {name}" if name != "pooled" else "All experiments pooled")
-        if name != "pooled":
-            row = r.iloc[0]
-            straight = row.get("straight_line", math.nan)
-            budget = row.get("budget_checks", math.nan)
-            limit = (
-                f"a budget of {int(budget)} collision checks per run (time cap "
-                f"{float(row['timelimit']):g} s)"
-                if pd.notna(budget)
-                else f"{float(row['timelimit']):g} s per run"
-            )
-            rep.p(
-                f"{len(plist)} planners, {len(r) // max(len(plist), 1)} runs each, "
-                f"{limit}. Straight line {straight:.2f} m; "
-                f"best path found by any planner {float(row['best_known']):.2f} m."
-            )
-        else:
-            rep.p("Lengths pooled relative to each world's best known path.")
-        if effort_n is not None:
-            rep.p(f"Table at equal effort: every run as it stood after {effort_n} checks.")
-        rep.table(SUMMARY_HEADER, summary_rows(rt, plist))
-        rep.image(fig_success(r, plist, out / f"success_{slug}.png", name), "Success rate")
-        rep.image(
-            fig_box(
-                r,
-                plist,
-                "t_first",
-                out / f"time_{slug}.png",
-                f"{name}: time to first solution (× = failed, censored at the limit)",
-                "seconds",
-                log=True,
-                censor_at=float(r["timelimit"].max()),
-            ),
-            "Time to first solution",
-        )
-        col = "rel_best" if name == "pooled" else "length"
-        rep.image(
-            fig_box(
-                r,
-                plist,
-                col,
-                out / f"length_{slug}.png",
-                f"{name}: final path length (× = failed)",
-                "length / best known" if name == "pooled" else "metres",
-                log=False,
-                censor_at=None,
-            ),
-            "Final path length",
-        )
-        rep.image(
-            fig_ecdf(r, plist, out / f"ecdf_{slug}.png", f"{name}: ECDF of time to first solution"),
-            "Fraction of runs solved over time",
-        )
-        if len(progress):
-            rep.image(
-                fig_cost_time(
-                    r,
-                    progress,
-                    plist,
-                    out / f"cost_{slug}.png",
-                    f"{name}: median best cost over time (95 % band)",
-                    relative=name == "pooled",
-                ),
-                "Median best cost over time and fraction solved",
-            )
-        if effort_axis:
-            rep.image(
-                fig_cost_time(
-                    r,
-                    progress,
-                    plist,
-                    out / f"cost_effort_{slug}.png",
-                    f"{name}: median best cost against collision checks (95 % band)",
-                    relative=name == "pooled",
-                    axis="checks",
-                ),
-                "Median best cost against effort (collision checks) and fraction solved",
-            )
-        eff = fig_effort(r, plist, out / f"effort_{slug}.png", f"{name}: effort per run")
-        if eff:
-            rep.image(eff, "Hardware-independent effort per run")
-        samp = fig_sampling(
-            r,
-            plist,
-            out / f"sampling_{slug}.png",
-            f"{name}: samples, tree nodes and path points (paper Fig. 9)",
-        )
-        if samp:
-            rep.image(samp, "Sampling utilisation")
-        at = f" (at {effort_n} checks)" if effort_n is not None else ""
-        rep.h(f"Pairwise comparisons: time to first solution{at}", 3)
-        rep.p("Row vs column; failures count as +inf.")
-        rep.table(["planner"] + plist, comparison_table(rt, plist, "t_first"))
-        rep.h(f"Pairwise comparisons: final length{at}", 3)
-        rep.table(
-            ["planner"] + plist,
-            comparison_table(rt, plist, "rel_best" if name == "pooled" else "length"),
-        )
+        _experiment_section(rep, out, name, r, tables, planners, progress, effort_n)
     sweeps = sensitivity_figures(runs, out)
     if sweeps:
         rep.h("Sensitivity to swept parameters")

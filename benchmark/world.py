@@ -420,19 +420,8 @@ def _check_length(v: float, where: str) -> None:
 
 def validate_world(world: CylinderWorld) -> None:
     """Raise :class:`WorldError` naming the field if ``world`` is inconsistent."""
+    _validate_bounds(world)
     d = world.dim
-    if d not in (2, 3):
-        raise WorldError(f"bounds.low: must have 2 or 3 coordinates, got {d}")
-    if len(world.high) != d:
-        raise WorldError(f"bounds.high: must have {d} coordinates like bounds.low")
-    for key, v in (("bounds.low", world.low), ("bounds.high", world.high)):
-        for i in range(d):
-            _check_length(v[i], f"{key}[{i}]")
-    for i in range(d):
-        if not world.low[i] < world.high[i]:
-            raise WorldError(
-                f"bounds: low[{i}] = {world.low[i]} must be below high[{i}] = {world.high[i]}"
-            )
     for key in ("start", "goal"):
         v = getattr(world, key)
         if len(v) != d:
@@ -459,6 +448,22 @@ def validate_world(world: CylinderWorld) -> None:
             f"goal: must be more than {MIN_START_GOAL_M} m from start (the default goal "
             f"tolerance), got {gap:.6g} m"
         )
+
+
+def _validate_bounds(world: CylinderWorld) -> None:
+    d = world.dim
+    if d not in (2, 3):
+        raise WorldError(f"bounds.low: must have 2 or 3 coordinates, got {d}")
+    if len(world.high) != d:
+        raise WorldError(f"bounds.high: must have {d} coordinates like bounds.low")
+    for key, v in (("bounds.low", world.low), ("bounds.high", world.high)):
+        for i in range(d):
+            _check_length(v[i], f"{key}[{i}]")
+    for i in range(d):
+        if not world.low[i] < world.high[i]:
+            raise WorldError(
+                f"bounds: low[{i}] = {world.low[i]} must be below high[{i}] = {world.high[i]}"
+            )
 
 
 def _validate_cylinders(world: CylinderWorld) -> None:
