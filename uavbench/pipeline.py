@@ -58,7 +58,7 @@ class Preset:
 #: The quick preset's collision-check budget per run, and its time cap (s). The budget
 #: makes the main job reproducible on any machine; the cap is generous so that it never
 #: binds first (docs/reproducibility.md has the measurement behind both numbers).
-QUICK_BUDGET_CHECKS = 100_000
+QUICK_BUDGET_CHECKS = 50_000
 QUICK_TIME_CAP_S = 10.0
 
 

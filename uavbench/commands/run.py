@@ -20,7 +20,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--preset",
         choices=tuple(PRESETS),
         default="quick",
-        help="quick: dense250, 7 planners x 20 runs x 100,000 collision checks (default)",
+        help="quick: dense250, 7 planners x 20 runs x 50,000 collision checks (default)",
     )
     p.add_argument(
         "--config", metavar="FILE", help="a bench TOML/config.json replacing the preset's sweep"
