@@ -376,6 +376,14 @@ class _Effort:
         "clearance_checks",
         "iterations",
     )
+    samples: int
+    samples_rejected_bounds: int
+    samples_rejected_collision: int
+    rgd_steps: int
+    state_checks: int
+    segment_checks: int
+    clearance_checks: int
+    iterations: int
 
     def __init__(self) -> None:
         for k in self.__slots__:
@@ -418,6 +426,8 @@ class PythonPlanner(ob.Planner):
         self._first_length = math.nan
         self._solution: np.ndarray | None = None
         self._t0 = 0.0
+        # set by _reseed below; None only for a wrapper that draws no random numbers
+        self._seed_used: int | None = None
         for key, value in params.items():
             self.set_param(key, value)
         if "seed" not in params:
@@ -637,7 +647,9 @@ class PythonPlanner(ob.Planner):
         goal = None if g is None else tuple(float(g[i]) for i in range(dim))
         return start, goal
 
-    def _add_solution(self, points: np.ndarray, approximate: bool = False, diff: float = 0.0):
+    def _add_solution(
+        self, points: np.ndarray, approximate: bool = False, diff: float = 0.0
+    ) -> None:
         """Add ``points`` (n, dim) as a ``PathGeometric`` to the problem definition."""
         si = self.getSpaceInformation()
         path = og.PathGeometric(si)

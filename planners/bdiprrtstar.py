@@ -51,6 +51,7 @@ The greedy shortcut of Algorithm 1 line 30 is the separate post-processor
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from ompl import base as ob
@@ -172,7 +173,7 @@ class BDIPRRTstar(StarPlanner):
         ),
     )
 
-    def __init__(self, si: ob.SpaceInformation, name: str | None = None, **params) -> None:
+    def __init__(self, si: ob.SpaceInformation, name: str | None = None, **params: Any) -> None:
         super().__init__(si, name, **params)
         self._ta: Tree | None = None
         self._tb: Tree | None = None
@@ -206,9 +207,15 @@ class BDIPRRTstar(StarPlanner):
         self._connections.append(pair)
         return True
 
+    def _trees(self) -> tuple[Tree, Tree]:
+        """``(T_a, T_b)`` of the running solve."""
+        if self._ta is None or self._tb is None:
+            raise RuntimeError("BDIP-RRT*: the trees exist only during a solve")
+        return self._ta, self._tb
+
     def _best_connection(self) -> tuple[int, int, float]:
         """The cheapest connection ``(i in T_a, j in T_b, cost)`` (first one on ties)."""
-        ta, tb = self._ta, self._tb
+        ta, tb = self._trees()
         pairs = np.array(self._connections, dtype=np.int64)
         ia, ib = pairs[:, 0], pairs[:, 1]
         gap = np.sqrt(squared_norms(ta.X[ia] - tb.X[ib]))
@@ -218,7 +225,8 @@ class BDIPRRTstar(StarPlanner):
 
     def _connection_path(self, ia: int, ib: int) -> np.ndarray:
         """``root_a ... T_a[ia]`` followed by ``T_b[ib] ... root_b``, ``(n, dim)``."""
-        return np.vstack([self.path_points(self._ta, ia), self.path_points(self._tb, ib)[::-1]])
+        ta, tb = self._trees()
+        return np.vstack([self.path_points(ta, ia), self.path_points(tb, ib)[::-1]])
 
     def _publish_best(self) -> bool:
         """Record the cheapest connection and add its path at once if it improves."""
@@ -227,7 +235,7 @@ class BDIPRRTstar(StarPlanner):
 
     # ------------------------------------------------------------------ solve
 
-    def _solve(self, ptc: ob.PlannerTerminationCondition):
+    def _solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
         self._begin()
         start, goal = self._start_goal(self.dim)
         if start is None:

@@ -45,6 +45,8 @@ termination condition allows (``docs/planners.md``, "Determinism").
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from ompl import base as ob
@@ -66,6 +68,8 @@ PATH_LENGTH_WEIGHT = 1e-5
 CLEARANCE_FLOOR_M = 1e-3
 #: OMPL's tolerances in transitionTest.
 _NEAR_ZERO_COST = 1e-4
+#: The error of a transition-test use outside a solve (the test is built by each solve).
+_NOT_SOLVING = "BiTRRT: the transition test exists only during a solve"
 
 
 class TransitionTest:
@@ -199,7 +203,7 @@ class BiTRRT(PythonPlanner):
         ),
     )
 
-    def __init__(self, si: ob.SpaceInformation, name: str | None = None, **params) -> None:
+    def __init__(self, si: ob.SpaceInformation, name: str | None = None, **params: Any) -> None:
         super().__init__(si, name, **params)
         self._trees: tuple[Tree, Tree] | None = None
         self._tt: TransitionTest | None = None
@@ -210,7 +214,7 @@ class BiTRRT(PythonPlanner):
 
     # ------------------------------------------------------------------ costs
 
-    def _state_cost(self, p) -> float:
+    def _state_cost(self, p: Sequence[float]) -> float:
         if self._clearance_cost:
             return 1.0 / max(self.clearance(p), CLEARANCE_FLOOR_M)
         return 0.0
@@ -222,9 +226,12 @@ class BiTRRT(PythonPlanner):
 
     # ------------------------------------------------------------------ OMPL's pieces
 
-    def _add(self, tree: Tree, x, parent: int) -> int:
+    def _add(self, tree: Tree, x: Sequence[float], parent: int) -> int:
+        tt = self._tt
+        if tt is None:
+            raise RuntimeError(_NOT_SOLVING)
         c = self._state_cost(x)
-        self._tt.observe(c)
+        tt.observe(c)
         return tree.add(x, parent, c)
 
     def _min_expansion_control(self, d: float) -> bool:
@@ -236,7 +243,7 @@ class BiTRRT(PythonPlanner):
         self._nonfrontier += 1
         return True
 
-    def _extend(self, tree: Tree, i_near: int, target) -> tuple[str, int]:
+    def _extend(self, tree: Tree, i_near: int, target: Sequence[float]) -> tuple[str, int]:
         """OMPL's ``extendTree(nearest, tree, toMotion)``: (SUCCESS|ADVANCED|FAILED, new)."""
         p = tree.X[i_near].tolist()
         d = math.dist(p, target)
@@ -260,13 +267,16 @@ class BiTRRT(PythonPlanner):
             mc = self._motion_cost(c_near, c_new, d)
         else:
             mc = self._motion_cost(c_new, c_near, d)
-        if not (self._tt(mc, c_new) and self._min_expansion_control(d)):
+        tt = self._tt
+        if tt is None:
+            raise RuntimeError(_NOT_SOLVING)
+        if not (tt(mc, c_new) and self._min_expansion_control(d)):
             return "FAILED", -1
-        self._tt.observe(c_new)
+        tt.observe(c_new)
         new = tree.add(target, i_near, c_new)
         return ("SUCCESS" if reach else "ADVANCED"), new
 
-    def _connect(self, tree: Tree, x) -> int:
+    def _connect(self, tree: Tree, x: Sequence[float]) -> int:
         """OMPL's ``connectTrees``: the node of ``tree`` reaching ``x``, or -1."""
         i, d = tree.nearest(x)
         if d > self._connection_range:
@@ -280,7 +290,7 @@ class BiTRRT(PythonPlanner):
 
     # ------------------------------------------------------------------ solve
 
-    def _solve(self, ptc: ob.PlannerTerminationCondition):
+    def _solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
         si = self.getSpaceInformation()
         dim, low, high = self._space_info()
         self.valid, self.motion, self.clearance = self._bind()

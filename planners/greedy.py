@@ -23,7 +23,7 @@ solve time, as the paper measures it.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
 import numpy as np
@@ -73,7 +73,7 @@ _FRACTIONS = tuple(_bisection(k) for k in range(0, 6))
 
 
 def greedy_shortcut(
-    points: Sequence[Sequence[float]],
+    points: Iterable[Iterable[float]],
     motion_valid: Callable[[Sequence[float], Sequence[float]], bool],
     state_valid: Callable[[Sequence[float]], bool] | None = None,
     probe_spacing: float = 0.0,
@@ -82,7 +82,7 @@ def greedy_shortcut(
 
     Parameters
     ----------
-    points : sequence of points (n, dim)
+    points : sequence or array of points, (n, dim)
     motion_valid : callable
         ``motion_valid(p, q)``: exact validity of the straight segment.
     state_valid : callable, optional
@@ -107,7 +107,13 @@ def greedy_shortcut(
     return keep
 
 
-def _segment_ok(p, q, motion_valid, state_valid, spacing) -> bool:
+def _segment_ok(
+    p: list[float],
+    q: list[float],
+    motion_valid: Callable[[Sequence[float], Sequence[float]], bool],
+    state_valid: Callable[[Sequence[float]], bool] | None,
+    spacing: float,
+) -> bool:
     if state_valid is not None and spacing > 0.0:
         fr = _probe_fractions(math.dist(p, q), spacing)
         if fr:
@@ -294,7 +300,7 @@ class GreedyPlanner(PythonPlanner):
 
         return ob.PlannerTerminationCondition(watch)
 
-    def _solve(self, ptc: ob.PlannerTerminationCondition):
+    def _solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
         self._sync_inner()
         pdef = self.getProblemDefinition()
         pdef.clearSolutionPaths()

@@ -20,6 +20,9 @@ Decisions where the sources are silent (recorded in ``docs/planners.md``):
 
 from __future__ import annotations
 
+from functools import partial
+from typing import Any
+
 import numpy as np
 from ompl import base as ob
 
@@ -59,14 +62,14 @@ class PRRTstar(StarPlanner):
         ),
     )
 
-    def __init__(self, si: ob.SpaceInformation, name: str | None = None, **params) -> None:
+    def __init__(self, si: ob.SpaceInformation, name: str | None = None, **params: Any) -> None:
         super().__init__(si, name, **params)
         self._tree: Tree | None = None
 
     def _clear(self) -> None:
         self._tree = None
 
-    def _solve(self, ptc: ob.PlannerTerminationCondition):
+    def _solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
         self._begin()
         start, goal = self._start_goal(self.dim)
         if start is None:
@@ -99,7 +102,7 @@ class PRRTstar(StarPlanner):
                 goal_nodes.append(new)
                 if not anytime:
                     best = new
-                    self._improve(float(tree.cost[new]), lambda i=new: self.path_points(tree, i))
+                    self._improve(float(tree.cost[new]), partial(self.path_points, tree, new))
                     break
             if goal_nodes:  # rewiring may have lowered a goal node's cost
                 best = self._publish_best(tree, goal_nodes)

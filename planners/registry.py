@@ -39,7 +39,7 @@ from typing import Any
 from ompl import base as ob
 from ompl import geometric as og
 
-from ..core.loader import Plugin, discover, load_object, one_line
+from ..core.loader import Plugin, PluginScan, discover, load_object, one_line
 from .base import Param
 from .ompl_params import BUILTIN_PARAMS, OMPL_PARAMS_VERSION, Setting, settings_of
 
@@ -191,8 +191,9 @@ def _declared(obj: Any) -> tuple[Param, ...] | None:
     if isinstance(obj, type):
         if hasattr(obj, "declared_params"):
             return tuple(obj.declared_params())
-        if isinstance(getattr(obj, "PARAMS", None), tuple | list):
-            return tuple(obj.PARAMS)
+        params = getattr(obj, "PARAMS", None)
+        if isinstance(params, tuple | list):
+            return tuple(params)
     return None
 
 
@@ -296,7 +297,7 @@ def refresh_plugins() -> None:
     _SCAN.update(scan=None, entries={}, failures={})
 
 
-def _scan():
+def _scan() -> PluginScan:
     if _SCAN["scan"] is None:
         _load_ours()
         _SCAN["scan"] = discover(PLUGIN_GROUP, reserved=set(_REGISTRY), valid=_name_problem)

@@ -94,7 +94,19 @@ def rgd(
     return _rgd_steps(z, a, clearance, step, max_steps, d_obs, stop_radius, k_rep, d0, low, high)
 
 
-def _rgd_steps(z, a, clearance, step, max_steps, d_obs, stop_radius, k_rep, d0, low, high):
+def _rgd_steps(
+    z: list[float],
+    a: list[float],
+    clearance: Callable[[Sequence[float]], float],
+    step: float,
+    max_steps: int,
+    d_obs: float,
+    stop_radius: float,
+    k_rep: float,
+    d0: float,
+    low: Sequence[float] | None,
+    high: Sequence[float] | None,
+) -> tuple[list[float], int, str]:
     """RGD step by step (the definition; used with repulsion, and as the tests' reference)."""
     dim = len(z)
     steps = 0
@@ -139,7 +151,7 @@ def _rgd_steps(z, a, clearance, step, max_steps, d_obs, stop_radius, k_rep, d0, 
 
 def rgd_line(
     z: list[float],
-    a: list[float],
+    a: Sequence[float],
     clearance: Callable[[Sequence[float]], float],
     step: float,
     max_steps: int,

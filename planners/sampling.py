@@ -29,6 +29,7 @@ library's ``pow`` one value at a time.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -96,7 +97,13 @@ class Ellipsoid:
 
     __slots__ = ("axes_list", "centre_list", "dim", "rows")
 
-    def __init__(self, f1, f2, k_e: float, c_min: float = 0.0) -> None:
+    def __init__(
+        self,
+        f1: Sequence[float] | np.ndarray,
+        f2: Sequence[float] | np.ndarray,
+        k_e: float,
+        c_min: float = 0.0,
+    ) -> None:
         f1 = [float(v) for v in f1]
         f2 = [float(v) for v in f2]
         d = len(f1)
@@ -129,7 +136,7 @@ class Ellipsoid:
         """``C diag(axes)``."""
         return np.array(self.rows)
 
-    def map(self, xb) -> list[float]:
+    def map(self, xb: Sequence[float]) -> list[float]:
         """The point ``C L xb + centre`` for a unit-ball point ``xb`` (plain floats)."""
         c = self.centre_list
         if self.dim == 3:  # the hot case, spelt out (about 5x faster than the general one)
@@ -204,7 +211,13 @@ def squared_norms(x: np.ndarray) -> np.ndarray:
 class BoxSource:
     """Points uniform in the box ``[low, high]``, plus uniform scalars in [0, 1)."""
 
-    def __init__(self, rng: np.random.Generator, low, high, batch: int = _BATCH) -> None:
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        low: Sequence[float] | np.ndarray,
+        high: Sequence[float] | np.ndarray,
+        batch: int = _BATCH,
+    ) -> None:
         self.rng = rng
         self.low = np.asarray(low, dtype=float)
         self.span = np.asarray(high, dtype=float) - self.low

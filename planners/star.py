@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import ClassVar
 
 import numpy as np
 
@@ -117,7 +118,7 @@ def steer(p: Sequence[float], q: Sequence[float], eta: float) -> tuple[list[floa
 class StarPlanner(PythonPlanner):
     """Base of the RRT*-style planners: parameters, RGD and the extend step."""
 
-    PARAMS = STAR_PARAMS
+    PARAMS: ClassVar[tuple[Param, ...]] = STAR_PARAMS
 
     def _begin(self) -> bool:
         """Per-solve preparation; False if start or goal is missing (status set)."""
@@ -168,7 +169,7 @@ class StarPlanner(PythonPlanner):
             s[i] = p[i]
         return float(self._goal.isSatisfiedWithDistance(s)[1])
 
-    def descend(self, z: Sequence[float], attractor: Sequence[float]) -> list[float]:
+    def descend(self, z: list[float], attractor: Sequence[float]) -> list[float]:
         """RGD of ``z`` toward ``attractor`` with this planner's parameters (counted)."""
         k, step, d_obs, k_rep, d0 = self._rgd
         if k == 0:

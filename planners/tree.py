@@ -18,6 +18,7 @@ column sum), so every comparison a tree makes rounds the same way on any machine
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -38,7 +39,9 @@ class Tree:
         Initial number of preallocated rows.
     """
 
-    def __init__(self, root, capacity: int = _INITIAL_CAPACITY) -> None:
+    def __init__(
+        self, root: Sequence[float] | np.ndarray, capacity: int = _INITIAL_CAPACITY
+    ) -> None:
         root = np.asarray(root, dtype=float)
         self.dim = root.shape[0]
         cap = max(int(capacity), 2)
@@ -61,7 +64,7 @@ class Tree:
         cost[: self.n] = self.cost[: self.n]
         self.X, self.parent, self.cost = X, parent, cost
 
-    def add(self, x, parent: int, cost: float) -> int:
+    def add(self, x: Sequence[float] | np.ndarray, parent: int, cost: float) -> int:
         """Insert ``x`` under ``parent`` (-1: another root) with cost ``cost``; return its index."""
         if self.n == self.X.shape[0]:
             self._grow()
@@ -76,7 +79,7 @@ class Tree:
         self.newest = i
         return i
 
-    def sq_dists(self, x) -> np.ndarray:
+    def sq_dists(self, x: Sequence[float] | np.ndarray) -> np.ndarray:
         """Squared distances from ``x`` to every node, shape ``(n,)``."""
         X = self.X
         n = self.n
@@ -87,13 +90,13 @@ class Tree:
             out += d * d
         return out
 
-    def nearest(self, x) -> tuple[int, float]:
+    def nearest(self, x: Sequence[float] | np.ndarray) -> tuple[int, float]:
         """Index of the node nearest to ``x`` and its distance."""
         d2 = self.sq_dists(x)
         i = int(d2.argmin())
         return i, math.sqrt(d2[i])
 
-    def near(self, x, radius: float) -> tuple[np.ndarray, np.ndarray]:
+    def near(self, x: Sequence[float] | np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
         """Indices of nodes within ``radius`` of ``x`` and their distances."""
         d2 = self.sq_dists(x)
         idx = np.flatnonzero(d2 <= radius * radius)
