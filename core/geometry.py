@@ -32,6 +32,8 @@ Clearance (the convention every room uses)
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import TypeVar
 
 import numpy as np
 
@@ -48,6 +50,9 @@ __all__ = [
     "z_pieces",
 ]
 
+#: A length in metres: one value or an array of them.
+_Metres = TypeVar("_Metres", float, np.ndarray)
+
 #: Golden-section tolerance in the segment parameter t (segments up to ~1 km: < 1e-9 m).
 T_TOL = 1e-12
 #: The golden ratio's conjugate, (sqrt(5) - 1) / 2.
@@ -56,12 +61,12 @@ GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 GOLDEN_STEPS = math.ceil(math.log(T_TOL) / math.log(GOLDEN))
 
 
-def clearance_from_distance(distance_m, inflation_m: float):
+def clearance_from_distance(distance_m: _Metres, inflation_m: float) -> _Metres:
     """Clearance (m) from a distance to the nearest obstacle surface (m); arrays work too."""
     return distance_m - inflation_m
 
 
-def distance_from_clearance(clearance_m, inflation_m: float):
+def distance_from_clearance(clearance_m: _Metres, inflation_m: float) -> _Metres:
     """Distance to the nearest obstacle surface (m) from a clearance (m); arrays work too."""
     return clearance_m + inflation_m
 
@@ -128,7 +133,7 @@ def z_pieces(az: float, dz: float, z_min: float, z_max: float) -> list[tuple[flo
     return out
 
 
-def golden_min(f, a: float, b: float) -> float:
+def golden_min(f: Callable[[float], float], a: float, b: float) -> float:
     """Minimum value of a convex function ``f`` on ``[a, b]`` (golden section to T_TOL)."""
     fa, fb = f(a), f(b)
     best = fa if fa < fb else fb

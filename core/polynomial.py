@@ -79,7 +79,9 @@ class PiecewisePolynomial:
         self.breaks = np.concatenate([[0.0], np.cumsum(T)])
 
     @classmethod
-    def from_local(cls, coeffs: np.ndarray, segment_times: Sequence[float]) -> PiecewisePolynomial:
+    def from_local(
+        cls, coeffs: np.ndarray, segment_times: Sequence[float] | np.ndarray
+    ) -> PiecewisePolynomial:
         """From un-normalised coefficients ``c_ij`` (ascending powers of local ``tau``)."""
         c = np.asarray(coeffs, dtype=float)
         if c.ndim == 2:
