@@ -394,7 +394,7 @@ def generate_trajectory(
     cps = adaptive_control_points(path, config.interpolation)
     cps, changes = _repair(cps, path, env)
     timing = get_timing(config.timing_mode)
-    result = None
+    result: TrajectoryResult  # set by the first round (max_resolve_rounds >= 0 is validated)
     samples = None  # the corridor's sample layout; None: the default for these points
     refinements = 0
     for rnd in range(config.max_resolve_rounds + 1):
@@ -405,17 +405,17 @@ def generate_trajectory(
                 cps, tres.segment_times_s, config, env=env, path=path, corridor_samples=samples
             )
         except (QPError, TimingError) as exc:
-            qres = exc.result if isinstance(exc, QPError) else None
+            failed = exc.result if isinstance(exc, QPError) else None
             return TrajectoryResult(
                 TrajectoryStatus.SOLVER_FAILURE,
                 None,
                 cps,
                 None,
-                qres,
+                failed,
                 tres,
                 rnd,
                 changes,
-                0.0 if qres is None else qres.solve_time_s,
+                0.0 if failed is None else failed.solve_time_s,
                 time.perf_counter() - t_start,
                 str(exc),
             )
@@ -451,7 +451,7 @@ def generate_trajectory(
     if result.status is TrajectoryStatus.COLLISION:
         result.error = (
             f"still in collision after {result.rounds} re-solve rounds "
-            f"({'; '.join(result.report.violations)})"
+            f"({'; '.join(report.violations)})"
         )
     if result.trajectory is not None:
         result.extra["max_deviation_m"] = max_deviation(result.trajectory, path.distance)

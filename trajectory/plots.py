@@ -10,11 +10,15 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
-from typing import Any
+from types import ModuleType
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .polynomial import Trajectory
+
+if TYPE_CHECKING:  # matplotlib is imported on first use
+    from matplotlib.figure import Figure
 
 __all__ = ["plot_derivatives", "plot_positions", "plot_summary", "plot_world"]
 
@@ -27,7 +31,8 @@ _DERIV = (
 )
 
 
-def _plt():
+def _plt() -> ModuleType:
+    """``matplotlib.pyplot``, on the Agg backend unless one was chosen."""
     import matplotlib
 
     if "MPLBACKEND" not in os.environ:
@@ -41,7 +46,7 @@ def _times(traj: Trajectory, n: int = 2000) -> np.ndarray:
     return np.linspace(0.0, traj.duration, n)
 
 
-def plot_positions(traj: Trajectory, axes: Sequence[Any] | None = None):
+def plot_positions(traj: Trajectory, axes: Sequence[Any] | None = None) -> Figure:
     """Fig. 10: x, y, z and yaw over time, with the control points at the segment joints.
 
     Parameters
@@ -74,7 +79,7 @@ def plot_world(
     path: np.ndarray | None = None,
     ax: Any = None,
     margin_m: float = 4.0,
-):
+) -> Figure:
     """Fig. 11: cylinders near the route, planned path, control points and trajectory (3-D).
 
     Parameters
@@ -134,7 +139,7 @@ def plot_world(
     return fig
 
 
-def plot_derivatives(traj: Trajectory, axes: Sequence[Any] | None = None):
+def plot_derivatives(traj: Trajectory, axes: Sequence[Any] | None = None) -> Figure:
     """Fig. 12: velocity, acceleration, jerk and snap (x, y, z components) over time."""
     plt = _plt()
     if axes is None:
@@ -159,7 +164,7 @@ def plot_summary(
     cylinders: np.ndarray | None = None,
     path: np.ndarray | None = None,
     title: str | None = None,
-):
+) -> Figure:
     """Figures 10-12 on one page; saved to ``out`` if given. Returns the figure."""
     plt = _plt()
     fig = plt.figure(figsize=(17, 8), constrained_layout=True)

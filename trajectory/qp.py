@@ -47,7 +47,7 @@ import math
 import warnings
 from dataclasses import dataclass, field
 from enum import StrEnum
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, Protocol, cast, runtime_checkable
 
 import numpy as np
 import scipy.sparse as sp
@@ -382,7 +382,8 @@ class SplineSpace:
             from scipy.sparse.linalg import splu
 
             nb = self.M.shape[1]
-            K = sp.bmat([[2.0 * self.H, self.A.T], [self.A, None]], format="csc")
+            blocks: list[list[sp.spmatrix | None]] = [[2.0 * self.H, self.A.T], [self.A, None]]
+            K = sp.bmat(blocks, format="csc")
             try:
                 with warnings.catch_warnings():
                     warnings.simplefilter("error", sp.linalg.MatrixRankWarning)
@@ -468,7 +469,8 @@ def build_qp(points: np.ndarray, times: np.ndarray, params: QPParams) -> HybridQ
     N = m * n1
     blocks = [_segment_hessian(params, float(t)) for t in T]
     scale = 1.0 / max(float(np.max(np.abs(b))) for b in blocks)
-    H = sp.block_diag([b * scale for b in blocks], format="csc")
+    # dense blocks give a csc_matrix; scipy-stubs cannot tell a matrix from an array here
+    H = cast(sp.csc_matrix, sp.block_diag([b * scale for b in blocks], format="csc"))
 
     offset = pts.mean(axis=0)
     shifted = pts - offset

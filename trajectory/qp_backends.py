@@ -67,7 +67,8 @@ class KKTBackend:
                 "use osqp for corridor or dynamic-limit constraints"
             )
         N, M = qp.n_vars, qp.A.shape[0]
-        K = sp.bmat([[qp.H, qp.A.T], [qp.A, None]], format="csc")
+        blocks: list[list[sp.spmatrix | None]] = [[qp.H, qp.A.T], [qp.A, None]]
+        K = sp.bmat(blocks, format="csc")
         rhs = np.vstack([np.zeros((N, qp.dim)), qp.B])
         t0 = time.perf_counter()
         try:
@@ -262,7 +263,9 @@ class ClarabelBackend:
         iterations, messages = 0, []
         status = QPStatus.SOLVED
         for axes, rows in _axis_groups(inequalities, d, N):
-            if rows.size == 0:  # no row touches these axes: the direct solve is exact
+            # no row touches these axes (always so without inequalities): the direct solve
+            # is exact
+            if rows.size == 0 or inequalities is None:
                 Wg = space.unconstrained(axes)
                 if Wg is None:
                     status = QPStatus.FAILED

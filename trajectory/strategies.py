@@ -9,11 +9,12 @@ from ..core.loader import load_object
 __all__ = ["instantiate"]
 
 
-def instantiate(table: Mapping[str, str], name: str, unknown: str):
+def instantiate(table: Mapping[str, str], name: str, unknown: str) -> object:
     """An instance of ``table[name]`` (``"module:Class"`` under ``uavbench.trajectory``).
 
     ``unknown`` starts the error for a name not in the table, e.g.
-    ``"solver: unknown QP backend"``.
+    ``"solver: unknown QP backend"``. The caller checks the instance against the
+    protocol it expects.
     """
     try:
         target = table[name]
