@@ -5,22 +5,36 @@ from __future__ import annotations
 import math
 import os
 import textwrap
+from typing import TYPE_CHECKING, Literal, TypedDict
 
 import numpy as np
 
 from .simulate import TrackingResult
+
+if TYPE_CHECKING:  # matplotlib is imported on first use
+    from matplotlib.figure import Figure
 
 __all__ = ["plot_tracking"]
 
 #: Smallest error drawn on the log-scale panels (the nominal error is ~1e-7 m; exact zeros
 #: at t = 0 would otherwise vanish from a log axis).
 _LOG_FLOOR = 1e-9
-_REF_STYLE = {"ls": "--", "color": "tab:red", "lw": 1.3}
-_FLOWN_STYLE = {"color": "tab:blue", "lw": 1.0}
+
+
+class _LineStyle(TypedDict, total=False):
+    """Keyword arguments of ``Axes.plot`` and ``Line2D`` for one drawn line."""
+
+    ls: Literal["-", "--", ":"]
+    color: str
+    lw: float
+
+
+_REF_STYLE: _LineStyle = {"ls": "--", "color": "tab:red", "lw": 1.3}
+_FLOWN_STYLE: _LineStyle = {"color": "tab:blue", "lw": 1.0}
 _DIST_COLOUR = "tab:orange"
 
 
-def plot_tracking(result: TrackingResult, path: str | os.PathLike | None = None):
+def plot_tracking(result: TrackingResult, path: str | os.PathLike | None = None) -> Figure:
     """Position loop (a) and attitude loop (b): reference against flown, and the errors.
 
     Rows: the three positions and angles (reference dashed, flown solid), the per-axis
@@ -39,6 +53,7 @@ def plot_tracking(result: TrackingResult, path: str | os.PathLike | None = None)
     matplotlib.figure.Figure
         The caller closes it (``plt.close(fig)``).
     """
+    from matplotlib.artist import Artist
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
@@ -82,7 +97,7 @@ def plot_tracking(result: TrackingResult, path: str | os.PathLike | None = None)
     t0, t_end = result.settle_window_s
     T = t_end - t0
     marks = [(t_end, "0.35", "t0 + T")]
-    handles = [
+    handles: list[Artist] = [
         Line2D([], [], **_REF_STYLE, label="reference"),
         Line2D([], [], **_FLOWN_STYLE, label="flown"),
     ]

@@ -15,7 +15,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from ..core.loader import discover, load_object
+from ..core.loader import PluginScan, discover, load_object
 from .params import PAPER_QUADROTOR, QuadrotorParams
 
 __all__ = [
@@ -55,7 +55,7 @@ def known_controllers(plugins: bool = False) -> tuple[str, ...]:
     return (*_REGISTRY, *sorted(_plugins().plugins))
 
 
-def _plugins():
+def _plugins() -> PluginScan:
     return discover(PLUGIN_GROUP, reserved=set(_REGISTRY))
 
 

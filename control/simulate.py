@@ -43,7 +43,7 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -57,6 +57,9 @@ from .params import (
     QuadrotorParams,
 )
 from .reference import sample_reference
+
+if TYPE_CHECKING:  # pandas is imported on first use
+    import pandas as pd
 
 #: Names of the limits the simulator clips (the actuators'), as in ``TrackingResult.saturation``.
 LIMIT_THRUST_MAX = "thrust_max"
@@ -228,7 +231,7 @@ class TrackingResult:
         err[:, 2] = _wrap(err[:, 2])
         return err
 
-    def to_pandas(self):
+    def to_pandas(self) -> pd.DataFrame:
         """One row per sample with the columns of ``track.csv``."""
         import pandas as pd
 
@@ -474,7 +477,7 @@ def simulate(
         sat = cmd.saturated or f < fmin_tol or f > fmax_tol
         sat = sat or abs(t0_) > tmax_tol or abs(t1_) > tmax_tol or abs(t2_) > tmax_tol
         if sat:
-            names = []
+            names: list[str] = []
             if cmd.saturated:
                 limit = getattr(cmd, "limit", "")
                 names += limit.split("+") if limit else [LIMIT_UNNAMED]

@@ -28,6 +28,7 @@ Before t0 the scaling is inactive (κ = 1, derivatives 0).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 __all__ = ["PrescribedTimeScale", "gain_schedule"]
@@ -102,13 +103,16 @@ def _recip(f: list[float]) -> list[float]:
 
 def _ipow(f: list[float], n: int) -> list[float]:
     """Derivatives of f**n (n >= 1) by binary powering."""
-    out, base = None, f
+    out: list[float] | None = None
+    base = f
     while n:
         if n & 1:
             out = base if out is None else _mul(out, base)
         n >>= 1
         if n:
             base = _mul(base, base)
+    if out is None:  # n was 0
+        raise ValueError("n: must be an integer >= 1")
     return out
 
 
@@ -237,8 +241,8 @@ def gain_schedule(kappa: list[float], rho: float, rho_p: float) -> tuple[list[fl
         r0 = 1.0 / k0
         r1 = -k1 * r0 * r0
         r2 = (2.0 * k1 * k1 - k0 * k2) * r0 * r0 * r0
-        q = (k1 * r0, k2 * r0 + k1 * r1, k3 * r0 + 2.0 * k2 * r1 + k1 * r2)
-        w = (k2 * r0, k3 * r0 + k2 * r1, k4 * r0 + 2.0 * k3 * r1 + k2 * r2)
+        q: Sequence[float] = (k1 * r0, k2 * r0 + k1 * r1, k3 * r0 + 2.0 * k2 * r1 + k1 * r2)
+        w: Sequence[float] = (k2 * r0, k3 * r0 + k2 * r1, k4 * r0 + 2.0 * k3 * r1 + k2 * r2)
         rr = rho * rho_p
         a = [-(rho * kappa[1 + j] + rr * kappa[j] + rho_p * q[j] + w[j]) for j in range(3)]
         b = [-(rho * k0 + rho_p + 2.0 * q[0]), -(rho * k1 + 2.0 * q[1]), -(rho * k2 + 2.0 * q[2])]
