@@ -411,35 +411,10 @@ def simulate(
     ts = np.arange(n + 1) * h
     flat_arr = sample_reference(reference, ts, order=4)
     flat = flat_arr.tolist()
-    if initial_state is None:
-        x0 = nominal_initial_state(flat_arr[0], params.gravity_mps2)
-    else:
-        x0 = [float(v) for v in initial_state]
-    if initial_offset is not None:
-        off = [float(v) for v in initial_offset]
-        if len(off) != 12:
-            raise ValueError(f"initial_offset must have 12 entries, got {len(off)}")
-        x0 = [a + b for a, b in zip(x0, off, strict=True)]
-    if len(x0) != 12:
-        raise ValueError(f"initial_state must have 12 entries, got {len(x0)}")
-    if disturbance is not None:
-        half = np.arange(2 * n + 1) * (0.5 * h)
-        dist = np.asarray(disturbance(half), dtype=float).reshape(2 * n + 1, 6).tolist()
-        dist_info = disturbance.to_dict() if hasattr(disturbance, "to_dict") else {}
-        d_start = float(getattr(disturbance, "start_s", 0.0))
-        d_len = float(getattr(disturbance, "duration_s", math.inf))
-        dist_info.setdefault("start_s", d_start)
-        dist_info.setdefault("duration_s", d_len if math.isfinite(d_len) else None)
-        if disturbance_window_s is None:
-            disturbance_window_s = (d_start, d_start + d_len)
-    else:
-        dist = None
-        dist_info = None
-    if disturbance_window_s is not None:
-        d0, d1 = (float(v) for v in disturbance_window_s)
-        if not (math.isfinite(d0) and d1 > d0):
-            raise ValueError(f"disturbance_window_s must be (d0, d1) with d1 > d0, got {d0}, {d1}")
-        disturbance_window_s = (d0, d1)
+    x0 = _initial_state(flat_arr[0], params, initial_state, initial_offset)
+    dist, dist_info, disturbance_window_s = _sample_disturbance(
+        disturbance, n, h, disturbance_window_s
+    )
     zero6 = [0.0] * 6
     minv = 1.0 / params.mass_kg
     if dist is None:
@@ -463,6 +438,8 @@ def simulate(
     divergence = None
     x = x0
     wall0 = time.perf_counter()
+    # The step loop stays inline, as measured (benchmarks/bench_control.py, "timing"); what
+    # runs only on a clipped step or on the last one is in helpers.
     for k in range(n + 1):
         t = k * h
         try:
@@ -474,26 +451,11 @@ def simulate(
             break
         f = cmd.thrust_n
         t0_, t1_, t2_ = cmd.torque_nm
-        sat = cmd.saturated or f < fmin_tol or f > fmax_tol
-        sat = sat or abs(t0_) > tmax_tol or abs(t1_) > tmax_tol or abs(t2_) > tmax_tol
+        torque_over = abs(t0_) > tmax_tol or abs(t1_) > tmax_tol or abs(t2_) > tmax_tol
+        sat = cmd.saturated or f < fmin_tol or f > fmax_tol or torque_over
         if sat:
-            names: list[str] = []
-            if cmd.saturated:
-                limit = getattr(cmd, "limit", "")
-                names += limit.split("+") if limit else [LIMIT_UNNAMED]
-            if f > fmax_tol:
-                names.append(LIMIT_THRUST_MAX)
-            elif f < fmin_tol:
-                names.append(LIMIT_THRUST_MIN)
-            if abs(t0_) > tmax_tol or abs(t1_) > tmax_tol or abs(t2_) > tmax_tol:
-                names.append(LIMIT_TORQUE)
-            for name in names:
-                rec = clipped.get(name)
-                if rec is None:
-                    clipped[name] = [1, t, t]
-                else:
-                    rec[0] += 1
-                    rec[2] = t
+            names = _limits_hit(cmd, f > fmax_tol, f < fmin_tol, torque_over)
+            _count_clipped(clipped, names, t)
             f = min(max(f, fmin), fmax)
             t0_ = min(max(t0_, -tmax), tmax)
             t1_ = min(max(t1_, -tmax), tmax)
@@ -522,42 +484,18 @@ def simulate(
         r = flat[k + 1][0]
         dx, dy, dz = x[0] - r[0], x[1] - r[1], x[2] - r[2]
         err2 = dx * dx + dy * dy + dz * dz
-        if not math.isfinite(err2 + x[6] + x[7] + x[8] + x[9] + x[10] + x[11]):
-            status, message = TrackingStatus.DIVERGED, f"non-finite state at t={t + h:.4f} s"
-            divergence = {"bound": "non_finite", "t_s": round(t + h, 9)}
-            break
-        if abs(x[6]) > tilt or abs(x[7]) > tilt:
+        if (
+            not math.isfinite(err2 + x[6] + x[7] + x[8] + x[9] + x[10] + x[11])
+            or abs(x[6]) > tilt
+            or abs(x[7]) > tilt
+            or err2 > emax2
+        ):
             status = TrackingStatus.DIVERGED
-            axis, angle = ("roll", x[6]) if abs(x[6]) > tilt else ("pitch", x[7])
-            message = (
-                f"{axis} {math.degrees(angle):.1f} deg crossed the "
-                f"{math.degrees(tilt):.0f} deg bound at t={t + h:.4f} s"
-            )
-            divergence = {
-                "bound": "tilt",
-                "t_s": round(t + h, 9),
-                "angle": axis,
-                "value_deg": math.degrees(angle),
-                "limit_deg": math.degrees(tilt),
-            }
-            break
-        if err2 > emax2:
-            status = TrackingStatus.DIVERGED
-            message = (
-                f"position error {math.sqrt(err2):.1f} m crossed the "
-                f"{DIVERGENCE_POSITION_ERROR_M:g} m bound at t={t + h:.4f} s"
-            )
-            divergence = {
-                "bound": "position_error",
-                "t_s": round(t + h, 9),
-                "value_m": math.sqrt(err2),
-                "limit_m": DIVERGENCE_POSITION_ERROR_M,
-            }
+            message, divergence = _divergence(x, err2, t + h)
             break
     wall = time.perf_counter() - wall0
 
     m = len(states)
-    sat_arr = np.array(sats, dtype=bool)
     saturation = {
         name: {"steps": c, "first_s": round(first, 9), "last_s": round(last, 9)}
         for name, (c, first, last) in clipped.items()
@@ -575,7 +513,7 @@ def simulate(
         flat=flat_arr[:m].copy(),
         attitude_d=np.array(atts, dtype=float).reshape(m, 3),
         command=np.array(cmds, dtype=float).reshape(m, 4),
-        saturated=sat_arr,
+        saturated=np.array(sats, dtype=bool),
         status=status,
         message=message,
         controller=str(getattr(controller, "name", type(controller).__name__)),
@@ -590,6 +528,115 @@ def simulate(
         disturbance_window_s=disturbance_window_s,
         controller_info=dict(controller.describe()) if hasattr(controller, "describe") else {},
     )
+
+
+def _initial_state(
+    flat0: np.ndarray,
+    params: QuadrotorParams,
+    initial_state: Sequence[float] | None,
+    initial_offset: Sequence[float] | None,
+) -> list[float]:
+    """The 12 initial state values: given or nominal, plus the offset (validated)."""
+    if initial_state is None:
+        x0 = nominal_initial_state(flat0, params.gravity_mps2)
+    else:
+        x0 = [float(v) for v in initial_state]
+    if initial_offset is not None:
+        off = [float(v) for v in initial_offset]
+        if len(off) != 12:
+            raise ValueError(f"initial_offset must have 12 entries, got {len(off)}")
+        x0 = [a + b for a, b in zip(x0, off, strict=True)]
+    if len(x0) != 12:
+        raise ValueError(f"initial_state must have 12 entries, got {len(x0)}")
+    return x0
+
+
+def _sample_disturbance(
+    disturbance: Any, n: int, h: float, window_s: tuple[float, float] | None
+) -> tuple[list[list[float]] | None, dict[str, Any] | None, tuple[float, float] | None]:
+    """The disturbance at the RK4 stage times, its description and the metric window.
+
+    Returns ``(rows, info, window)``: ``rows[j]`` is the 6-vector at ``j h / 2`` (None: no
+    disturbance); ``window`` is ``window_s`` validated, or the disturbance's own when None.
+    """
+    rows: list[list[float]] | None = None
+    info: dict[str, Any] | None = None
+    if disturbance is not None:
+        half = np.arange(2 * n + 1) * (0.5 * h)
+        rows = np.asarray(disturbance(half), dtype=float).reshape(2 * n + 1, 6).tolist()
+        info = disturbance.to_dict() if hasattr(disturbance, "to_dict") else {}
+        d_start = float(getattr(disturbance, "start_s", 0.0))
+        d_len = float(getattr(disturbance, "duration_s", math.inf))
+        info.setdefault("start_s", d_start)
+        info.setdefault("duration_s", d_len if math.isfinite(d_len) else None)
+        if window_s is None:
+            window_s = (d_start, d_start + d_len)
+    if window_s is not None:
+        d0, d1 = (float(v) for v in window_s)
+        if not (math.isfinite(d0) and d1 > d0):
+            raise ValueError(f"disturbance_window_s must be (d0, d1) with d1 > d0, got {d0}, {d1}")
+        window_s = (d0, d1)
+    return rows, info, window_s
+
+
+def _limits_hit(cmd: Any, thrust_over: bool, thrust_under: bool, torque_over: bool) -> list[str]:
+    """Names of the limits a clipped command hit: the controller's own, then the plant's."""
+    names: list[str] = []
+    if cmd.saturated:
+        limit = getattr(cmd, "limit", "")
+        names += limit.split("+") if limit else [LIMIT_UNNAMED]
+    if thrust_over:
+        names.append(LIMIT_THRUST_MAX)
+    elif thrust_under:
+        names.append(LIMIT_THRUST_MIN)
+    if torque_over:
+        names.append(LIMIT_TORQUE)
+    return names
+
+
+def _count_clipped(clipped: dict[str, list], names: list[str], t: float) -> None:
+    """Count a clipped step at ``t`` for each limit: ``clipped[name] = [steps, first, last]``."""
+    for name in names:
+        rec = clipped.get(name)
+        if rec is None:
+            clipped[name] = [1, t, t]
+        else:
+            rec[0] += 1
+            rec[2] = t
+
+
+def _divergence(x: list[float], err2: float, t: float) -> tuple[str, dict[str, Any]]:
+    """The reason and record of the first divergence bound the state ``x`` crossed at ``t``.
+
+    ``err2`` is the squared position error, m². Checked in order: a non-finite state, the
+    tilt bound, the position-error bound.
+    """
+    tilt = DIVERGENCE_TILT_RAD
+    if not math.isfinite(err2 + x[6] + x[7] + x[8] + x[9] + x[10] + x[11]):
+        return f"non-finite state at t={t:.4f} s", {"bound": "non_finite", "t_s": round(t, 9)}
+    if abs(x[6]) > tilt or abs(x[7]) > tilt:
+        axis, angle = ("roll", x[6]) if abs(x[6]) > tilt else ("pitch", x[7])
+        message = (
+            f"{axis} {math.degrees(angle):.1f} deg crossed the "
+            f"{math.degrees(tilt):.0f} deg bound at t={t:.4f} s"
+        )
+        return message, {
+            "bound": "tilt",
+            "t_s": round(t, 9),
+            "angle": axis,
+            "value_deg": math.degrees(angle),
+            "limit_deg": math.degrees(tilt),
+        }
+    message = (
+        f"position error {math.sqrt(err2):.1f} m crossed the "
+        f"{DIVERGENCE_POSITION_ERROR_M:g} m bound at t={t:.4f} s"
+    )
+    return message, {
+        "bound": "position_error",
+        "t_s": round(t, 9),
+        "value_m": math.sqrt(err2),
+        "limit_m": DIVERGENCE_POSITION_ERROR_M,
+    }
 
 
 def saturation_text(saturation: dict[str, dict[str, Any]], params: QuadrotorParams) -> str:
