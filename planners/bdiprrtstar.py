@@ -235,7 +235,11 @@ class BDIPRRTstar(StarPlanner):
 
     # ------------------------------------------------------------------ solve
 
-    def _solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
+    # One loop body is one iteration of Algorithm 1, its steps in the paper's order, so the
+    # code reads against the paper; its branches are the paper's variants (the parameters
+    # read into locals above the loop). Split into methods, each iteration would pass the
+    # trees, the ellipsoid and the counters through calls on the solve's hottest path.
+    def _solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:  # noqa: C901
         self._begin()
         start, goal = self._start_goal(self.dim)
         if start is None:
