@@ -48,7 +48,8 @@ import pandas as pd
 
 from . import stats
 from .config import ConfigError, split_variant
-from .database import run_text
+from .database import OMPL_EXPERIMENT_COLUMNS, run_text
+from .results import settings_dict
 
 __all__ = [
     "ALPHA",
@@ -89,24 +90,6 @@ LABELS = {
     "checks": "collision checks",
 }
 
-#: Columns OMPL's log reader always creates in ``experiments``; every other column there is
-#: an experiment parameter (``Benchmark.addExperimentParameter``).
-OMPL_EXPERIMENT_COLUMNS = frozenset(
-    (
-        "id",
-        "name",
-        "totaltime",
-        "timelimit",
-        "memorylimit",
-        "runcount",
-        "version",
-        "hostname",
-        "cpuinfo",
-        "date",
-        "seed",
-        "setup",
-    )
-)
 #: Experiment parameters that describe how runs were stopped, not the world: they are
 #: compared (a warning when they differ) but never used to match experiments.
 RUN_SETTING_PARAMETERS = frozenset(("budget_checks",))
@@ -257,15 +240,6 @@ def experiment_parameters(conn: sqlite3.Connection) -> dict[int, dict[str, Any]]
     return out
 
 
-def _settings_dict(settings: str | None) -> dict[str, str]:
-    out = {}
-    for part in (settings or "").split("\n;"):
-        k, sep, v = part.strip().strip(";").partition(" = ")
-        if sep:
-            out[k.strip()] = v.strip()
-    return out
-
-
 def cpu_model(cpuinfo: str | None) -> str:
     """The CPU model line of OMPL's ``cpuinfo`` text (``lscpu`` or ``sysctl`` output).
 
@@ -377,7 +351,7 @@ def _load(conn: sqlite3.Connection, db: Path, tables: dict[str, list[str]]) -> D
         columns=["id"]
     )
     settings = {
-        (int(e), str(p)): _settings_dict(s)
+        (int(e), str(p)): settings_dict(s)
         for (e, p), s in runs.groupby(["experimentid", "planner"])["settings"].first().items()
     }
     runs = runs.drop(columns=["settings"])

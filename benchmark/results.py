@@ -28,7 +28,8 @@ __all__ = [
 ]
 
 
-def settings_dict(settings: str) -> dict[str, str]:
+def settings_dict(settings: str | None) -> dict[str, str]:
+    """A planner's ``settings`` text (``key = value`` parts joined by ``\\n;``) as a dict."""
     out = {}
     for part in (settings or "").split("\n;"):
         k, sep, v = part.strip().strip(";").partition(" = ")

@@ -86,21 +86,26 @@ def _polyline_length(points: list[tuple[float, ...]]) -> float:
     return sum(math.dist(a, b) for a, b in zip(points[:-1], points[1:], strict=True))
 
 
-def _crashed(
-    entry,
-    world,
-    time_s,
-    planner_seed,
-    goal_tolerance,
-    world_label,
-    budget_checks,
-    error,
-    keep_planner,
-):
-    """The result of a planner that raised before it could run."""
-    result = PlanResult(
+def _setting(entry, world, time_s, planner_seed, goal_tolerance, world_label, budget_checks):
+    """The fields of a result that describe what was asked, whatever the planner did."""
+    return dict(
         planner=entry.name,
         language=entry.language,
+        budget_checks=budget_checks,
+        world=world_label or world.name,
+        world_name=world.name,
+        dim=world.dim,
+        straight_line_m=world.straight_line_m,
+        time_limit_s=float(time_s),
+        planner_seed=planner_seed,
+        goal_tolerance_m=goal_tolerance,
+    )
+
+
+def _crashed(setting: dict[str, Any], error: str) -> PlanResult:
+    """The result of a planner that raised before it could run."""
+    return PlanResult(
+        **setting,
         solved=False,
         status="Crash",
         waypoints=[],
@@ -109,21 +114,12 @@ def _crashed(
         state_checks=0,
         segment_checks=0,
         stopped_by="crash",
-        budget_checks=budget_checks,
         first_solution_time_s=None,
-        world=world_label or world.name,
-        world_name=world.name,
-        dim=world.dim,
-        straight_line_m=world.straight_line_m,
-        time_limit_s=float(time_s),
-        planner_seed=planner_seed,
-        goal_tolerance_m=goal_tolerance,
         exactly_valid=False,
         min_clearance_m=None,
         goal_appended=False,
         error=error,
     )
-    return (result, None, None) if keep_planner else result
 
 
 def plan_once(
@@ -154,22 +150,16 @@ def plan_once(
     entry = registry.resolve(planner_name)  # raises UnknownPlannerError before any work
     if planner_seed is not None:
         seed_ompl(planner_seed)
+    setting = _setting(
+        entry, world, time_s, planner_seed, goal_tolerance, world_label, budget_checks
+    )
     problem = build_problem(world, goal_tolerance=goal_tolerance)
     try:
         planner = entry.allocate(problem.si)
     except Exception as exc:  # the planner itself failed: a result, not bad input
         problem.close()
-        return _crashed(
-            entry,
-            world,
-            time_s,
-            planner_seed,
-            goal_tolerance,
-            world_label,
-            budget_checks,
-            f"allocate: {type(exc).__name__}: {exc}",
-            keep_planner,
-        )
+        crashed = _crashed(setting, f"allocate: {type(exc).__name__}: {exc}")
+        return (crashed, None, None) if keep_planner else crashed
     applied: dict[str, Any] = {}
     if planner_seed is not None and isinstance(planner, HasParams):
         planner.set_param("seed", planner_seed)
@@ -207,8 +197,7 @@ def plan_once(
         except Exception as exc:  # a user's planner must not spoil the result
             stats = {"stats_error": repr(exc)}
     result = PlanResult(
-        planner=entry.name,
-        language=entry.language,
+        **setting,
         solved=solved,
         status=str(status),
         waypoints=[list(map(float, p)) for p in points],
@@ -217,17 +206,9 @@ def plan_once(
         state_checks=rec.state_checks,
         segment_checks=rec.segment_checks,
         stopped_by=rec.stopped_by,
-        budget_checks=budget_checks,
         first_solution_time_s=(
             rec.first_solution_time if math.isfinite(rec.first_solution_time) else None
         ),
-        world=world_label or world.name,
-        world_name=world.name,
-        dim=world.dim,
-        straight_line_m=world.straight_line_m,
-        time_limit_s=float(time_s),
-        planner_seed=planner_seed,
-        goal_tolerance_m=goal_tolerance,
         exactly_valid=valid,
         min_clearance_m=verifier.path_clearance(points) if points else None,
         goal_appended=appended,

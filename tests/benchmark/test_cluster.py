@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import socket
 import subprocess
@@ -241,10 +242,13 @@ def test_engine_keys_exclude_each_other_and_the_command_line_wins(tmp_path):
     for bad in ("h", "h:0", "h:70000", "http://h:1"):
         with pytest.raises(ConfigError, match="scheduler: expected"):
             load_config(scheduler=bad)
-    # config.json round trip keeps the engine
+    # config.json round trip keeps the engine; a relative ``out`` is read
+    # against the file's own folder, so the run folder stays relocatable
     j = tmp_path / "config.json"
     j.write_text(json.dumps({"bench": cfg.to_json()}))
-    assert load_config(j) == cfg
+    back = load_config(j)
+    assert back.out == str(tmp_path / cfg.out)
+    assert dataclasses.replace(back, out=cfg.out) == cfg
 
 
 def test_workers_with_other_versions_are_named():

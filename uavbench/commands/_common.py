@@ -92,6 +92,16 @@ def add_world_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--dim", type=int, choices=(2, 3), default=3, help="dimension for --seed")
 
 
+def add_budget_argument(p: argparse.ArgumentParser, each: str = "each run") -> None:
+    """``--budget-checks N``: the hardware-independent end of a run."""
+    p.add_argument(
+        "--budget-checks",
+        type=positive_int,
+        metavar="N",
+        help=f"end {each} at N collision checks (state + segment); --time stays a safety cap",
+    )
+
+
 def world_from_args(args: argparse.Namespace):
     from ..benchmark.world import resolve_world
 

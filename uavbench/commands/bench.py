@@ -7,7 +7,14 @@ import contextlib
 import sys
 
 from ..errors import InputError, input_phase
-from ._common import check_out_dir, nonneg_int, positive_int, seed_int, time_limit
+from ._common import (
+    add_budget_argument,
+    check_out_dir,
+    nonneg_int,
+    positive_int,
+    seed_int,
+    time_limit,
+)
 
 HELP = "benchmark planners with OMPL's Benchmark: logs, benchmark.db (Planner Arena), report"
 
@@ -52,12 +59,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--runs", type=positive_int, help="runs per planner and world")
     p.add_argument("--time", type=time_limit, help="time limit per run, seconds")
-    p.add_argument(
-        "--budget-checks",
-        type=positive_int,
-        metavar="N",
-        help="end each run at N collision checks (state + segment); --time stays a safety cap",
-    )
+    add_budget_argument(p)
     g = p.add_argument_group("where the runs go (default: a local Dask cluster)")
     g.add_argument("--workers", type=positive_int, help="local Dask worker processes")
     g.add_argument(

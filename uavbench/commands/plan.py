@@ -7,12 +7,12 @@ import sys
 
 from ..errors import input_phase
 from ._common import (
+    add_budget_argument,
     add_world_arguments,
     check_plot,
     check_writable,
     parse_params,
     positive_float,
-    positive_int,
     seed_int,
     time_limit,
     world_from_args,
@@ -28,12 +28,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--planner", required=True, help="registry name, X+greedy, or module:Class")
     p.add_argument("--time", type=time_limit, required=True, help="time limit, seconds")
     p.add_argument("--planner-seed", type=seed_int, help="seed for OMPL's RNG and our planners")
-    p.add_argument(
-        "--budget-checks",
-        type=positive_int,
-        metavar="N",
-        help="end the run at N collision checks (state + segment); --time stays a safety cap",
-    )
+    add_budget_argument(p, "the run")
     p.add_argument(
         "--param",
         action="append",
