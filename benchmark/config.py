@@ -77,7 +77,7 @@ __all__ = [
     "split_variant",
 ]
 
-#: The quick preset's planners (issue 7), also ``bench``'s default.
+#: The quick preset's planners, also ``bench``'s default.
 DEFAULT_PLANNERS = (
     "RRTstar",
     "InformedRRTstar",

@@ -23,7 +23,7 @@
    per-axis magnitude; the paper's Fig. 12 has jerk and snap within +-1), thrust, tilt,
    total duration.
 
-Usage: ``python benchmarks/bench_trajectory.py [--repeats 7] [--runs 5] [--time 5]
+Usage: ``python benchmarks/bench_trajectory.py [--repeats 21] [--runs 5] [--time 5]
 [--skip-world] [--dense-osqp]``. Timings depend on the machine and its load.
 """
 
@@ -396,7 +396,7 @@ def bench_default_world(runs: int, time_s: float) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--repeats", type=int, default=21)
     ap.add_argument("--runs", type=int, default=5, help="BDIP runs on dense250")
     ap.add_argument("--time", type=float, default=5.0, help="time limit per BDIP run, s")
     ap.add_argument("--skip-world", action="store_true")

@@ -37,7 +37,7 @@ from .benchmark.tables import (
 
 __all__ = ["PAPER", "write_index"]
 
-#: The paper's reported numbers (Zhu et al. 2025, Tables 1–3; SPEC §7).
+#: The paper's reported numbers (Zhu et al. 2025, Tables 1–3).
 PAPER = {
     "table1_2d": {
         "PRRTstar": (25.385, 0.925),
