@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import gc
 import sqlite3
+import statistics
 import tempfile
 import time
 from dataclasses import replace
@@ -68,14 +69,17 @@ def measure_scaling(cfg, workers=(1, 2)) -> list[dict[str, Any]]:
     return out
 
 
-def measure_overhead(world, planner: str, runs: int, time_s: float) -> dict[str, float]:
+def measure_overhead(
+    world, planner: str, runs: int, time_s: float, repeats: int = 3, factor: int = 5
+) -> dict[str, float]:
     """Per-run overhead of the harness and of a bare SimpleSetup.solve loop.
 
-    The harness is run twice, with ``runs`` and ``2 * runs`` runs in one block, so its
-    fixed cost (local cluster start, worker process start, imports, problem construction,
-    log merge, database) and its
-    marginal cost per run (OMPL's result extraction, our verification and bookkeeping)
-    are separated: marginal = (overhead(2N) - overhead(N)) / N.
+    The harness is run with ``runs`` and ``factor * runs`` runs in one block, ``repeats``
+    times each, so its fixed cost (local cluster start, worker process start, imports,
+    problem construction, log merge, database) and its marginal cost per run (OMPL's result
+    extraction, our verification, progress rows and bookkeeping) are separated: marginal =
+    (median overhead(kN) - median overhead(N)) / ((k - 1) N). The fixed cost varies by
+    about 0.3 s from sweep to sweep (measured), hence the medians and the wide gap.
     """
     from ompl import geometric as og
 
@@ -103,35 +107,42 @@ def measure_overhead(world, planner: str, runs: int, time_s: float) -> dict[str,
     del problem
     gc.collect()
 
-    harness = {}
+    big = factor * runs
+    harness: dict[int, list[tuple[float, float]]] = {runs: [], big: []}
     with tempfile.TemporaryDirectory() as tmp:
         wfile = Path(tmp) / "w.json"
         save_world(world, wfile)
-        for n in (runs, 2 * runs):
-            cfg = BenchConfig(
-                planners=(planner,),
-                runs=n,
-                runs_per_shard=n,  # one block: its fixed cost is paid once
-                time=time_s,
-                workers=1,
-                out=str(Path(tmp) / f"o{n}"),
-                worlds=(WorldSpec("file", str(wfile)),),
-            )
-            t0 = time.perf_counter()
-            res = run_sweep(cfg, show_progress=False)
-            wall = time.perf_counter() - t0
-            harness[n] = (wall, wall - sum(_solve_times(res.db)))
-    marginal = (harness[2 * runs][1] - harness[runs][1]) / runs
-    fixed = harness[runs][1] - runs * marginal
+        for rep in range(repeats):
+            for n in (runs, big):
+                cfg = BenchConfig(
+                    planners=(planner,),
+                    runs=n,
+                    runs_per_shard=n,  # one block: its fixed cost is paid once
+                    time=time_s,
+                    workers=1,
+                    out=str(Path(tmp) / f"o{n}-{rep}"),
+                    worlds=(WorldSpec("file", str(wfile)),),
+                )
+                t0 = time.perf_counter()
+                res = run_sweep(cfg, show_progress=False)
+                wall = time.perf_counter() - t0
+                harness[n].append((wall, wall - sum(_solve_times(res.db))))
+    wall_n = statistics.median(w for w, _ in harness[runs])
+    over = {n: statistics.median(o for _, o in v) for n, v in harness.items()}
+    marginal = (over[big] - over[runs]) / (big - runs)
+    fixed = over[runs] - runs * marginal
     return {
         "planner": planner,
         "runs": runs,
         "bare_overhead_ms": 1e3 * (wall_b - inside) / runs,
         "harness_marginal_ms": 1e3 * marginal,
         "harness_fixed_s": fixed,
-        "harness_overhead_ms": 1e3 * harness[runs][1] / runs,
+        "harness_overhead_ms": 1e3 * over[runs] / runs,
         "bare_wall_s": wall_b,
-        "harness_wall_s": harness[runs][0],
+        "harness_wall_s": wall_n,
+        "repeats": repeats,
+        "runs_large": big,
+        "time_s": time_s,
     }
 
 

@@ -616,8 +616,11 @@ def _divergence(x: list[float], err2: float, t: float) -> tuple[str, dict[str, A
         return f"non-finite state at t={t:.4f} s", {"bound": "non_finite", "t_s": round(t, 9)}
     if abs(x[6]) > tilt or abs(x[7]) > tilt:
         axis, angle = ("roll", x[6]) if abs(x[6]) > tilt else ("pitch", x[7])
+        # the state is checked once per step: an angle beyond a half turn means the
+        # Euler-angle dynamics blew up within that one step (pitch near 90 deg)
+        burst = " (the attitude blew up within one step)" if abs(angle) > math.pi else ""
         message = (
-            f"{axis} {math.degrees(angle):.1f} deg crossed the "
+            f"{axis} {math.degrees(angle):.1f} deg{burst} crossed the "
             f"{math.degrees(tilt):.0f} deg bound at t={t:.4f} s"
         )
         return message, {

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import logging
 import math
+import os
 import time
 import traceback
 from collections.abc import Callable, Mapping
@@ -377,24 +378,39 @@ FLIGHTS = (
 CONTROLLERS = ("prescribed", "baseline")
 
 
-def stage_track(ctx: Context) -> dict[str, str]:
+def _fly(traj: Path, controller: str, flight: tuple, folder: Path) -> str:
+    """One flight of the main job, flown and saved (a process of its own in stage_track)."""
     from . import flows
 
+    name, dist, dist_s, limits = flight
+    params = flows.TrackParams(
+        controller=controller, disturbance=dist, disturbance_duration_s=dist_s, limits=limits
+    )
+    # a saturated or diverged flight is a result, reported as such
+    result, metrics = flows.track(traj, params)
+    return str(flows.save_tracking(result, metrics, folder, trajectory_file=traj))
+
+
+def stage_track(ctx: Context) -> dict[str, str]:
+    """Every controller on every flight; the flights are independent, so they run side by
+    side on the sweep's local workers (each is single-threaded: 8 flights took 49 s one
+    after another on 2 cores, each ~3 s of simulation and ~3 s of CSV and figure)."""
+    from concurrent.futures import ProcessPoolExecutor
+    from multiprocessing import get_context
+
     traj = ctx.out / "trajectory" / "traj.json"
-    outputs = {}
+    jobs = {}
     for controller in CONTROLLERS:
-        for name, dist, dist_s, limits in FLIGHTS:
-            d = ctx.out / "tracking" / f"{controller}_{name}"
-            params = flows.TrackParams(
-                controller=controller,
-                disturbance=dist,
-                disturbance_duration_s=dist_s,
-                limits=limits,
-            )
-            # a saturated or diverged flight is a result, reported as such
-            result, metrics = flows.track(traj, params)
-            outputs[d.name] = str(flows.save_tracking(result, metrics, d, trajectory_file=traj))
-    return outputs
+        for flight in FLIGHTS:
+            name = f"{controller}_{flight[0]}"
+            jobs[name] = (traj, controller, flight, ctx.out / "tracking" / name)
+    workers = min(len(jobs), getattr(ctx.cfg, "workers", None) or os.cpu_count() or 1)
+    if workers <= 1:
+        return {name: _fly(*job) for name, job in jobs.items()}
+    # spawn: a fresh interpreter, not a fork of one that holds OMPL and Dask threads
+    with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
+        futures = {name: pool.submit(_fly, *job) for name, job in jobs.items()}
+        return {name: f.result() for name, f in futures.items()}
 
 
 def run_extra(ctx: Context, extra: Extra, worlds: list) -> dict[str, str]:

@@ -215,3 +215,26 @@ def test_limit_sets_by_name():
     assert none.limits_dict()["max_thrust_n"] is None
     with pytest.raises(ValueError, match="limits 'tight'"):
         with_limits("tight")
+
+
+def test_divergence_reason_names_the_bound_and_a_one_step_blow_up():
+    from uavbench.control.simulate import _divergence
+
+    x = [0.0] * 12
+    x[7] = np.deg2rad(86.0)
+    msg, rec = _divergence(x, 0.0, 12.5)
+    assert msg.startswith("pitch 86.0 deg crossed the 85 deg bound at t=12.5000 s")
+    assert rec["bound"] == "tilt" and rec["angle"] == "pitch"
+    x[6] = np.deg2rad(-3017.8)  # one RK4 step near the Euler singularity
+    msg, rec = _divergence(x, 0.0, 12.0)
+    assert "roll -3017.8 deg (the attitude blew up within one step)" in msg
+    x = [0.0] * 12
+    msg, rec = _divergence(x, 30.0**2, 1.0)
+    assert rec == {
+        "bound": "position_error",
+        "t_s": 1.0,
+        "value_m": 30.0,
+        "limit_m": rec["limit_m"],
+    }
+    x[9] = float("nan")
+    assert _divergence(x, 0.0, 2.0)[1]["bound"] == "non_finite"

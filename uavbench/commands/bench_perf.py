@@ -67,11 +67,15 @@ def run(args: argparse.Namespace) -> int:
         f"{d['cluster_close_s']:.2f} s once per sweep"
     )
     overhead = []
-    for planner in ("RRTConnect", "RRTstar"):
-        o = measure_overhead(world, planner, runs=max(args.runs * 4, 10), time_s=args.time)
+    # RRTConnect ends at its first solution (milliseconds); RRT* uses its whole limit, so
+    # its runs are kept short: what is measured is the cost around a run, not inside it
+    for planner, runs, time_s in (("RRTConnect", 40, args.time), ("RRTstar", 10, 0.1)):
+        o = measure_overhead(world, planner, runs=runs, time_s=time_s)
         overhead.append(o)
         print(
-            f"overhead ({planner}): harness {o['harness_marginal_ms']:.1f} ms per run + "
+            f"overhead ({planner}, {time_s:g} s limit; medians of {o['repeats']} sweeps of "
+            f"{o['runs']} and {o['runs_large']} runs): harness "
+            f"{o['harness_marginal_ms']:.1f} ms per run + "
             f"{o['harness_fixed_s']:.2f} s per sweep of one block (cluster and process start,"
             " setup, logs, database);"
             f" bare SimpleSetup.solve loop {o['bare_overhead_ms']:.2f} ms per run"
