@@ -1,5 +1,5 @@
 """Regenerate the committed example report: ``uavbench run`` (quick preset) into
-``reports/example``, then drop what is large and reproducible (per-step CSVs, shard
+``reports/example``, then drop what is large and reproducible (per-step CSVs, OMPL
 logs) and write its HTML pages with linked instead of inline figures, so the folder
 stays small. Usage: ``python scripts/make_example_report.py``.
 """
@@ -13,17 +13,21 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "reports" / "example"
-DROP = ("**/track.csv", "trajectory/traj.csv")
+#: large and reproducible, or the (empty) lock files of the writer that made the folder
+DROP = ("**/track.csv", "trajectory/traj.csv", "**/.lock")
 
 
 def main() -> int:
     if OUT.exists():
         shutil.rmtree(OUT)
-    code = subprocess.call([sys.executable, "-m", "uavbench", "run", "--out", str(OUT)], cwd=ROOT)
+    # a relative --out: the recorded command line holds no path of this machine
+    out = str(OUT.relative_to(ROOT))
+    code = subprocess.call([sys.executable, "-m", "uavbench", "run", "--out", out], cwd=ROOT)
     for pattern in DROP:
         for p in OUT.glob(pattern):
             p.unlink()
-    shutil.rmtree(OUT / "bench" / "logs" / "shards", ignore_errors=True)
+    # the OMPL logs (benchmark.db holds the same runs; `uavbench bench` writes them anew)
+    shutil.rmtree(OUT / "bench" / "logs", ignore_errors=True)
     from uavbench.benchmark.report import write_report
     from uavbench.index import write_index
 

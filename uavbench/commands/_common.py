@@ -6,6 +6,7 @@ import argparse
 import json
 import math
 import os
+import sys
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -90,6 +91,12 @@ def add_world_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--seed", type=seed_int, help="generate a world from this seed instead")
     g.add_argument("--cylinders", type=nonneg_int, help="cylinder count for --seed")
     g.add_argument("--dim", type=int, choices=(2, 3), default=3, help="dimension for --seed")
+
+
+def command_line() -> list[str]:
+    """The command as typed, for provenance: ``uavbench`` and its arguments (the path of
+    the launcher script or ``__main__.py`` says nothing and is machine-specific)."""
+    return ["uavbench", *sys.argv[1:]]
 
 
 def add_budget_argument(p: argparse.ArgumentParser, each: str = "each run") -> None:

@@ -10,6 +10,7 @@ from ..errors import InputError, input_phase
 from ._common import (
     add_budget_argument,
     check_out_dir,
+    command_line,
     nonneg_int,
     positive_int,
     seed_int,
@@ -143,7 +144,7 @@ def run(args: argparse.Namespace) -> int:
     with contextlib.ExitStack() as stack:
         with input_phase():  # unreachable scheduler, locked or unwritable --out: exit 2
             sweep = stack.enter_context(
-                open_sweep(cfg, worlds=worlds, argv=sys.argv, wait=args.wait, notify=notify)
+                open_sweep(cfg, worlds=worlds, argv=command_line(), wait=args.wait, notify=notify)
             )
         try:
             res = sweep.run()

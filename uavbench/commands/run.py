@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import sys
 
 from ..errors import input_phase
-from ._common import check_out_dir
+from ._common import check_out_dir, command_line
 
 HELP = "the main job: benchmark the planners, fly the winner's path, write one report"
 
@@ -43,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
         check_unlocked(out, wait=args.wait)
     with contextlib.ExitStack() as held:
         with input_phase():  # another writer: one line, exit 2, nothing written
-            held.enter_context(output_lock(out, wait=args.wait, command=sys.argv))
-        code = execute(plan, argv=sys.argv)
+            held.enter_context(output_lock(out, wait=args.wait, command=command_line()))
+        code = execute(plan, argv=command_line())
     print(f"report: {out}/index.md and {out}/index.html")
     return code
