@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ..core.jsontext import strict_json
 from . import stats
 from .config import ConfigError, split_variant
 from .database import OMPL_EXPERIMENT_COLUMNS, run_text
@@ -1059,18 +1060,6 @@ def check_out_dir(path: str | os.PathLike) -> Path:
     return p
 
 
-def _json_safe(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {str(k): _json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_json_safe(v) for v in obj]
-    if isinstance(obj, np.generic):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
 def _f(x: Any, digits: int = 3) -> str:
     if x is None or (isinstance(x, float) and math.isnan(x)):
         return "–"
@@ -1243,9 +1232,7 @@ def write_compare(res: CompareResult, out_dir: str | os.PathLike, *, dpi: int = 
     html_tmp = out / ".compare.html.tmp"
     html_tmp.write_text(rep.html(), encoding="utf-8")
     json_tmp = out / ".compare.json.tmp"
-    json_tmp.write_text(
-        json.dumps(_json_safe(res.to_json()), indent=1, allow_nan=False) + "\n", encoding="utf-8"
-    )
+    json_tmp.write_text(strict_json(res.to_json()), encoding="utf-8")
     os.replace(json_tmp, out / "compare.json")
     os.replace(html_tmp, out / "compare.html")
     os.replace(tmp, md)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import sys
@@ -12,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from ..core.atomic import write_text_atomic
+from ..core.jsontext import strict_json
 from ..errors import InputError, input_phase
 
 __all__ = [
@@ -19,7 +19,6 @@ __all__ = [
     "check_out_dir",
     "check_plot",
     "check_writable",
-    "json_safe",
     "nonneg_int",
     "parse_params",
     "positive_float",
@@ -138,22 +137,6 @@ def parse_params(items: list[str] | None) -> dict[str, str]:
     return out
 
 
-def json_safe(obj: Any) -> Any:
-    """Replace non-finite floats by None and numpy scalars by Python ones (strict JSON)."""
-    if isinstance(obj, dict):
-        return {str(k): json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [json_safe(v) for v in obj]
-    if hasattr(obj, "item") and callable(obj.item) and not isinstance(obj, str | bytes):
-        try:
-            obj = obj.item()
-        except (TypeError, ValueError):
-            pass
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
 def _creatable(p: Path, flag: str) -> None:
     """``p`` (file or folder) can be created: every existing ancestor is a folder and the
     nearest one accepts a new file (probed with a temporary file, removed at once)."""
@@ -217,5 +200,4 @@ def write_json(path: str | os.PathLike, data: Any) -> None:
     """Write strict JSON atomically (no temporary file is left behind on failure)."""
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    text = json.dumps(json_safe(data), indent=1, allow_nan=False) + "\n"
-    write_text_atomic(p, text)
+    write_text_atomic(p, strict_json(data))
