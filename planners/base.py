@@ -57,6 +57,7 @@ from ompl import util as ou
 
 __all__ = [
     "SEED_MAX",
+    "SEED_PARAM",
     "STAT_KEYS",
     "TIME_STAT_KEYS",
     "HasLastError",

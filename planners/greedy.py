@@ -22,6 +22,7 @@ solve time, as the paper measures it.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Iterable, Sequence
 from typing import Any
@@ -31,7 +32,7 @@ from ompl import base as ob
 
 from .base import (
     IMPROVEMENT_EPS_M,
-    SEED_MAX,
+    SEED_PARAM,
     HasLastError,
     HasParams,
     HasParamsRecord,
@@ -200,13 +201,8 @@ class GreedyPlanner(PythonPlanner):
     """
 
     NAME = "greedy"
-    SEED = Param(
-        "seed",
-        int,
-        None,
-        low=0,
-        high=SEED_MAX,
-        allow_none=True,
+    SEED = dataclasses.replace(
+        SEED_PARAM,
         description="passed to X (a C++ X draws from OMPL's RNG); the shortcut draws nothing",
     )
     PARAMS = (
