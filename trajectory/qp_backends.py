@@ -193,13 +193,7 @@ class OSQPBackend:
                 status = QPStatus.FAILED
             return QPResult(None, status, self.name, dt, iterations=int(res.info.iter), message=msg)
         X = np.asarray(res.x, dtype=float).reshape(d, N).T.copy()
-        eq = qp.equality_residual(X)
-        viol = 0.0 if inequalities is None else inequalities.violation(X.T.ravel())
-        if status is QPStatus.SOLVED and (
-            eq > EQUALITY_RESIDUAL_RTOL or viol > INEQUALITY_VIOLATION_TOL
-        ):
-            status = QPStatus.INACCURATE
-            msg += f"; residuals: equality {eq:.2e}, inequality {viol:.2e}"
+        status, msg, eq, viol = _rechecked(qp, X, inequalities, status, msg)
         return QPResult(
             X if status is not QPStatus.INFEASIBLE else None,
             status,
@@ -210,6 +204,26 @@ class OSQPBackend:
             iterations=int(res.info.iter),
             message=msg,
         )
+
+
+def _rechecked(
+    qp: HybridQP,
+    X: np.ndarray,
+    inequalities: LinearInequalities | None,
+    status: QPStatus,
+    msg: str,
+) -> tuple[QPStatus, str, float, float]:
+    """A solver's answer checked on our side: ``(status, msg, equality residual, inequality
+    violation)``; a ``SOLVED`` answer beyond ``EQUALITY_RESIDUAL_RTOL`` or
+    ``INEQUALITY_VIOLATION_TOL`` becomes ``INACCURATE``, saying which residuals."""
+    eq = qp.equality_residual(X)
+    viol = 0.0 if inequalities is None else inequalities.violation(X.T.ravel())
+    if status is QPStatus.SOLVED and (
+        eq > EQUALITY_RESIDUAL_RTOL or viol > INEQUALITY_VIOLATION_TOL
+    ):
+        status = QPStatus.INACCURATE
+        msg += f"; residuals: equality {eq:.2e}, inequality {viol:.2e}"
+    return status, msg, eq, viol
 
 
 def _stacked(qp: HybridQP) -> tuple[sp.csc_matrix, sp.csc_matrix, np.ndarray]:
@@ -285,14 +299,7 @@ class ClarabelBackend:
         if status in (QPStatus.INFEASIBLE, QPStatus.FAILED):
             return QPResult(None, status, self.name, dt, iterations=iterations, message=msg)
         X = space.M @ W
-        x = X.T.ravel()
-        eq = qp.equality_residual(X)
-        viol = 0.0 if inequalities is None else inequalities.violation(x)
-        if status is QPStatus.SOLVED and (
-            eq > EQUALITY_RESIDUAL_RTOL or viol > INEQUALITY_VIOLATION_TOL
-        ):
-            status = QPStatus.INACCURATE
-            msg += f"; residuals: equality {eq:.2e}, inequality {viol:.2e}"
+        status, msg, eq, viol = _rechecked(qp, X, inequalities, status, msg)
         return QPResult(
             X,
             status,
