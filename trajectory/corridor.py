@@ -65,6 +65,7 @@ from .polynomial import PiecewisePolynomial, falling_factorial
 from .qp import HybridQP, LinearInequalities, QPBackend, QPResult, QPStatus
 
 __all__ = [
+    "KINDS",
     "Corridor",
     "CorridorParams",
     "CorridorSolve",
@@ -77,8 +78,9 @@ __all__ = [
     "solve_corridor",
 ]
 
-#: Row kinds, in the order rows are stacked: half-planes at interior samples, at the
-#: control points, then the speed and acceleration boxes.
+#: The values of ``Corridor.inequalities.kinds``, in the order rows are stacked:
+#: half-planes at interior samples, at the control points, then the speed and
+#: acceleration boxes.
 KINDS = ("corridor", "control-point", "speed", "accel")
 
 

@@ -404,7 +404,7 @@ def stage_track(ctx: Context) -> dict[str, str]:
         for flight in FLIGHTS:
             name = f"{controller}_{flight[0]}"
             jobs[name] = (traj, controller, flight, ctx.out / "tracking" / name)
-    workers = min(len(jobs), getattr(ctx.cfg, "workers", None) or os.cpu_count() or 1)
+    workers = min(len(jobs), ctx.cfg.workers or os.cpu_count() or 1)
     if workers <= 1:
         return {name: _fly(*job) for name, job in jobs.items()}
     # spawn: a fresh interpreter, not a fork of one that holds OMPL and Dask threads
