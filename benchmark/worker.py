@@ -42,16 +42,23 @@ READY_LINE = "@@ready"
 _TIME_EPS = 1e-9
 #: slack (in grid steps) when counting steps: 0.3 / 0.05 is 5.999999999999999 in floating point
 _GRID_EPS = 1e-9
-#: Fewest steps of the progress grid every run shares. Planner Arena smooths progress with
-#: loess (span 0.1, degree 2) per planner; runs on one grid tie at every grid time, and with
-#: fewer than about 40 distinct times the fit fails ("near singularities", "svddc failed in
-#: l2fit"). Measured by ``benchmarks/bench_planner_arena.py`` (docs/planner-arena.md).
-MIN_GRID_STEPS = 50
-#: Fewest row times from a run's first solution to the horizon: a planner with a single
-#: solved run still gets a curve (measured: below 50 rows the fit fails in 1-10 % of random
-#: cases, "Chernobyl! trL>n"; at 50, in none of 7000). A run solved too late for the shared
-#: grid to give it that many gets this many even steps of its own after its first solution.
-MIN_SOLVED_TIMES = 50
+#: Fewest steps of the progress grid every run shares, and fewest row times from a run's
+#: first solution to the horizon (a run solved too late for the shared grid to give it
+#: that many gets this many even steps of its own after its first solution). Planner Arena
+#: smooths progress with loess (span 0.1, degree 2) over each planner's rows, and that fit
+#: has three ways to fail on few rows: fewer than about 40 distinct times ("near
+#: singularities", "svddc failed in l2fit"), fewer than about 50 rows after a lone run's
+#: solution ("Chernobyl! trL>n"), and a k-d tree that needs more cells than its fixed room
+#: of max(200, rows) ("k-d tree limited by memory. ncmax= 200": 150 to 199 rows with about
+#: 100 distinct times, e.g. three runs on a 50-step grid, one of them with steps of its
+#: own). With at least 200 rows from every run that has a cost, a fit always has 200 rows
+#: or more, so the tree's room grows with the rows, and cells of floor(0.02 rows) >= 4
+#: points keep it far below that room. Measured by ``benchmarks/bench_planner_arena.py``
+#: (docs/planner-arena.md). 200 is also what OMPL's own 50 ms polling writes for a 10 s run.
+MIN_GRID_STEPS = 200
+MIN_SOLVED_TIMES = 200
+#: finer even splits :func:`_top_up` tries when one falls partly on the grid
+_TOP_UP_TRIES = 50
 #: Most steps of the shared grid: a long time limit widens the grid instead of growing the
 #: database (improvement rows are always kept).
 MAX_GRID_STEPS = 2000
@@ -91,6 +98,28 @@ def _column(key: str, value: Any) -> str:
     return f"{' '.join(name.split())} {typ}"
 
 
+def _top_up(times: set[float], first: float, horizon: float) -> None:
+    """Add evenly spaced times between ``first`` and ``horizon`` until at least
+    :data:`MIN_SOLVED_TIMES` row times lie from ``first`` on (a run solved late has few
+    shared grid rows after its solution).
+
+    The fewest interior times that reach the count: an even split can fall on grid times
+    (a first solution at half the horizon puts 99 of them exactly on a 200-step grid), so a
+    split that leaves the run short is replaced by the next finer one. Times are rounded to
+    1e-9 s; a span too short to hold that many distinct times keeps what the last split
+    gives.
+    """
+    have = sum(t >= first for t in times)
+    if have >= MIN_SOLVED_TIMES:
+        return
+    span, new = horizon - first, set()
+    for steps in range(MIN_SOLVED_TIMES - have, MIN_SOLVED_TIMES - have + _TOP_UP_TRIES):
+        new = {round(first + span * i / (steps + 1), 9) for i in range(1, steps + 1)} - times
+        if have + len(new) >= MIN_SOLVED_TIMES:
+            break
+    times.update(new)
+
+
 def _progress_rows(rec: RunRecord, interval: float, horizon: float) -> list[dict[str, str]]:
     """Best cost and cumulative checks on an even grid from 0 to ``horizon``, plus every
     improvement and the run's end.
@@ -103,8 +132,8 @@ def _progress_rows(rec: RunRecord, interval: float, horizon: float) -> list[dict
     interval : float
         Largest grid step, s; the grid has ``ceil(horizon / interval)`` even steps, at
         least :data:`MIN_GRID_STEPS` and at most :data:`MAX_GRID_STEPS`. A run solved too
-        late for :data:`MIN_SOLVED_TIMES` grid rows to follow its first solution also gets
-        that many even steps of its own from the first solution to ``horizon``.
+        late for :data:`MIN_SOLVED_TIMES` grid rows to follow its first solution gets
+        evenly spaced times of its own after it, up to that many (:func:`_top_up`).
     horizon : float
         Where the grid ends, s (the last row). Pass the run's time limit: a planner that
         stops early (first-solution planners stop within milliseconds) keeps its best cost
@@ -138,12 +167,8 @@ def _progress_rows(rec: RunRecord, interval: float, horizon: float) -> list[dict
     if math.isfinite(rec.solve_time):  # the run's end: its final effort
         times.add(round(rec.solve_time, 9))
     first = next((t for t, c in events if math.isfinite(c)), math.inf)
-    if first < horizon and sum(t >= first for t in times) < MIN_SOLVED_TIMES:
-        # a late first solution: rows from it on, so the run's curve can be smoothed
-        span = horizon - first
-        times.update(
-            round(first + span * i / MIN_SOLVED_TIMES, 9) for i in range(1, MIN_SOLVED_TIMES + 1)
-        )
+    if first < horizon:
+        _top_up(times, round(first, 9), horizon)
     rows = []
     best = math.inf
     k = m = 0
@@ -155,7 +180,7 @@ def _progress_rows(rec: RunRecord, interval: float, horizon: float) -> list[dict
             m += 1
         checks = samples[m][1] if m < len(samples) else final
         cost = _fmt(best) if math.isfinite(best) else ""
-        rows.append({"best cost REAL": cost, "checks INTEGER": str(checks), "time REAL": repr(t)})
+        rows.append({"best cost REAL": cost, "checks INTEGER": str(checks), "time REAL": _fmt(t)})
     return rows
 
 

@@ -236,31 +236,93 @@ def _rows(rec: RunRecord, interval: float, horizon: float) -> tuple[list[float],
 
 
 def test_progress_rows_grid_and_events():
-    # an early first solution (3 ms, off the 6 ms grid); 0.102 s is on it (17 x 6 ms)
-    rec = RunRecord(events=[(0.003, 20.0), (0.102, 15.0)], solve_time=0.11)
+    # an early first solution (3.1 ms, off the 1.5 ms grid); 0.102 s is on it (68 steps)
+    rec = RunRecord(events=[(0.0031, 20.0), (0.102, 15.0)], solve_time=0.11)
     times, costs = _rows(rec, interval=0.05, horizon=0.3)
     # the shared grid + the off-grid event + the run's end (0.11 s, its final effort)
     assert len(times) == MIN_GRID_STEPS + 1 + 1 + 1 and 0.11 in times
-    assert math.isnan(costs[0]) and costs[times.index(0.003)] == 20.0
+    assert math.isnan(costs[0]) and costs[times.index(0.0031)] == 20.0
     assert costs[times.index(0.102) - 1] == 20.0
     assert all(c == 15.0 for t, c in zip(times, costs, strict=True) if t >= 0.102)
     # a long horizon follows the interval (coarser than MIN_GRID_STEPS would be)
-    times, costs = _rows(RunRecord(), interval=0.05, horizon=10.0)
-    assert len(times) == 201 and all(math.isnan(c) for c in costs)
+    times, costs = _rows(RunRecord(), interval=0.05, horizon=20.0)
+    assert len(times) == 401 and all(math.isnan(c) for c in costs)
 
 
 def test_progress_rows_after_a_late_first_solution():
-    """A run solved late still has MIN_SOLVED_TIMES rows with a cost (smoothable alone)."""
+    """A run solved late still has MIN_SOLVED_TIMES rows with a cost (smoothable alone),
+    and no more than it needs: the shared grid's rows after its solution, topped up with
+    evenly spaced times of its own."""
     grid = np.linspace(0.0, 1.0, MIN_GRID_STEPS + 1)
-    for first in (0.0123, 0.5, 0.97):
+    # 0.5 and 0.75 are grid times, where an even split of the rest falls on the grid
+    for first in (0.0123, 0.5, 0.75, 0.97, 0.99987):
         times, costs = _rows(RunRecord(events=[(first, 7.0)]), interval=0.05, horizon=1.0)
         solved = [t for t, c in zip(times, costs, strict=True) if c == 7.0]
-        assert solved[0] == first and len(solved) >= MIN_SOLVED_TIMES + 1
+        assert solved[0] == first and MIN_SOLVED_TIMES <= len(solved) <= MIN_SOLVED_TIMES + 1
         assert all(math.isnan(c) for t, c in zip(times, costs, strict=True) if t < first)
         assert np.isclose(grid[:, None], times, atol=1e-9).any(axis=1).all()  # shared grid
-        own = np.linspace(first, 1.0, MIN_SOLVED_TIMES + 1)
-        has_own = np.isclose(own[:, None], times, atol=1e-9).any(axis=1).all()
-        assert has_own == ((grid >= first).sum() < MIN_SOLVED_TIMES), first
+        own = sorted(set(solved) - {round(float(t), 9) for t in grid} - {first})
+        if len(own) > 1:  # on one even split of the rest (some of it on the grid)
+            rest = np.array(own) - first
+            step = rest[-1] / round(rest[-1] / np.diff(rest).min())
+            assert np.allclose(rest / step, np.round(rest / step), atol=0.01), first
+
+
+def _loess_errors(records: list[RunRecord], horizon: float) -> list[str]:
+    """Planner Arena's progress fits over one planner's runs (best cost, checks): what
+    fails (plotnine's geom_smooth(method="loess", span=0.1) is scikit-misc's loess)."""
+    loess = pytest.importorskip("skmisc.loess").loess
+    errors = []
+    for attr in ("best cost REAL", "checks INTEGER"):
+        pts = [
+            (float(r["time REAL"]), float(r[attr]))
+            for rec in records
+            for r in _progress_rows(rec, interval=0.05, horizon=horizon)
+            if r[attr]
+        ]
+        x, y = np.array(pts).T
+        try:
+            fit = loess(x, y, span=0.1)
+            fit.fit()
+        except ValueError as exc:
+            errors.append(f"{attr}: {exc}")
+    return errors
+
+
+def test_planner_arena_can_smooth_a_recorded_sweep_that_once_failed():
+    """Three 0.3 s RRTConnect runs solved at 7, 11 and 16 ms: with 50-row minimums one run
+    had an own grid, 198 rows at 101 times, and loess's k-d tree ran out of its 200 cells
+    ("k-d tree limited by memory. ncmax= 200") in Planner Arena's Progress tab."""
+    records = [
+        RunRecord(events=[(t, c)], solve_time=t, effort=[(t, 900)])
+        for t, c in [(0.011370, 101.2), (0.007173, 99.7), (0.016174, 104.9)]
+    ]
+    assert _loess_errors(records, 0.3) == []
+
+
+def test_planner_arena_can_smooth_random_planners():
+    """Seeded random planners of every shape (1 to 30 runs, early to late first solutions,
+    unsolved runs, improvements): every fit Planner Arena makes succeeds.
+    ``benchmarks/bench_planner_arena.py`` runs the same model at scale."""
+    rng = np.random.default_rng(7)
+    failed = []
+    for trial in range(40):
+        runs = int(rng.choice([1, 2, 3, 5, 12]))
+        horizon = float(rng.choice([0.3, 1.0, 10.0]))
+        typical = math.exp(rng.uniform(math.log(1e-3), math.log(0.98)))
+        records = []
+        for j in range(runs):
+            if j and rng.random() < 0.3:
+                records.append(RunRecord(solve_time=horizon, effort=[(horizon, 5000)]))
+                continue
+            t0 = horizon * min(0.999, typical * rng.uniform(0.5, 1.5))
+            events = [(t0, 120.0)]
+            if trial % 2:  # an optimising planner: five improvements after the first
+                later = np.sort(rng.uniform(t0, horizon, 5))
+                events += [(float(t), 119.0 - k) for k, t in enumerate(later)]
+            records.append(RunRecord(events=events, solve_time=t0, effort=[(t0, 4000)]))
+        failed += [f"{trial}: {e}" for e in _loess_errors(records, horizon)]
+    assert failed == []
 
 
 # ---------------------------------------------------------------------------- in Chromium
