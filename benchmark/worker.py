@@ -44,7 +44,7 @@ _TIME_EPS = 1e-9
 _GRID_EPS = 1e-9
 #: Fewest steps of the progress grid every run shares, and fewest row times from a run's
 #: first solution to the horizon (a run solved too late for the shared grid to give it
-#: that many gets this many even steps of its own after its first solution). Planner Arena
+#: that many is topped up with evenly spaced times of its own, :func:`_top_up`). Planner Arena
 #: smooths progress with loess (span 0.1, degree 2) over each planner's rows, and that fit
 #: has three ways to fail on few rows: fewer than about 40 distinct times ("near
 #: singularities", "svddc failed in l2fit"), fewer than about 50 rows after a lone run's
