@@ -301,9 +301,9 @@ def test_planner_arena_can_smooth_a_recorded_sweep_that_once_failed():
 
 
 def test_planner_arena_can_smooth_random_planners():
-    """Seeded random planners of every shape (1 to 30 runs, early to late first solutions,
-    unsolved runs, improvements): every fit Planner Arena makes succeeds.
-    ``benchmarks/bench_planner_arena.py`` runs the same model at scale."""
+    """Seeded random planners (1 to 12 runs, first solutions early to late, unsolved runs,
+    improvements): every fit Planner Arena makes succeeds. ``benchmarks/bench_planner_arena.py``
+    runs a wider model of the same kind at scale."""
     rng = np.random.default_rng(7)
     failed = []
     for trial in range(40):
